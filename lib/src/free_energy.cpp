@@ -1,8 +1,10 @@
 #include "subgoal/free_energy.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include <fmt/format.h>
@@ -11,6 +13,156 @@
 #include "subgoal/thompson.hpp"
 
 namespace subgoal {
+
+namespace {
+
+/// Memoises F(x) for recurring arguments: a 64-slot direct-mapped table keyed on the bits of x.
+/// Once values settle most states have a single contender for pi_TS (see thompson.cpp), so pi_TS,
+/// its logarithm and the exponents of pi* take a handful of values over and over. A hit returns
+/// the value F(x) computed before, so no result depends on what the table holds. (Constant-
+/// initialised, so a thread_local instance needs no guard; F(NaN) must be NaN, as for ln and exp.)
+template <double (*F)(double)>
+class Memo {
+ public:
+  double operator()(double x) noexcept {
+    const auto bits = std::bit_cast<std::uint64_t>(x);
+    const std::size_t slot = (bits * 0x9e3779b97f4a7c15ULL) >> 58;  // Fibonacci hashing, 6 bits
+    if (keys_[slot] != bits) {
+      keys_[slot] = bits;
+      values_[slot] = F(x);
+    }
+    return values_[slot];
+  }
+
+ private:
+  static constexpr std::uint64_t empty_key = ~std::uint64_t{0};  // a NaN; its value NaN is F(NaN)
+  static constexpr auto filled(auto value) {
+    std::array<decltype(value), 64> a{};
+    a.fill(value);
+    return a;
+  }
+  std::array<std::uint64_t, 64> keys_ = filled(empty_key);
+  std::array<double, 64> values_ = filled(std::numeric_limits<double>::quiet_NaN());
+};
+
+double natural_log(double x) noexcept { return std::log(x); }
+double natural_exp(double x) noexcept { return std::exp(x); }
+thread_local Memo<natural_log> memo_log;  // per thread: sweeps evaluate runs in parallel
+thread_local Memo<natural_exp> memo_exp;
+
+/// pi_B's few values for one (epsilon, n) and their logarithms: pi_B(a) is eps/n, or
+/// eps/n + (1 - eps)/g for the g greedy actions. Epsilon changes at most once per episode, so the
+/// constants are kept per thread for the last (epsilon, n).
+struct BehaviourConstants {
+  double epsilon = std::numeric_limits<double>::quiet_NaN();
+  int n = 0;
+  double base = 0.0;                           // eps / n
+  std::array<double, max_actions + 1> greedy{};  // [g]: eps / n + (1 - eps) / g
+  std::array<double, max_actions + 1> log{};     // [0]: ln(eps / n); [g]: ln greedy[g]
+};
+
+const BehaviourConstants& behaviour_constants(double epsilon, int n) noexcept {
+  thread_local BehaviourConstants c;
+  if (!(c.epsilon == epsilon) || c.n != n) {
+    c.epsilon = epsilon;
+    c.n = n;
+    c.base = epsilon / n;
+    c.log[0] = std::log(c.base);
+    for (int g = 1; g <= n; ++g) {
+      c.greedy[g] = c.base + (1.0 - epsilon) / g;  // ties among the maxima share the greedy mass
+      c.log[g] = std::log(c.greedy[g]);
+    }
+  }
+  return c;
+}
+
+/// ln(3 / nu) of eq. 12, the same for every evaluation of a run: kept per thread for the last nu.
+double interval_log_term(double nu) noexcept {
+  thread_local double last_nu = std::numeric_limits<double>::quiet_NaN(), log_term = 0.0;
+  if (!(last_nu == nu)) {
+    last_nu = nu;
+    log_term = std::log(3.0 / nu);
+  }
+  return log_term;
+}
+
+/// The kernels below take the number of actions as N (N = 0: `out.num_actions` at run time), so
+/// that for the grid worlds' four actions the loops unroll.
+template <int N>
+int action_count(int runtime) noexcept {
+  return N > 0 ? N : runtime;
+}
+
+/// evaluate_free_energy for N actions.
+template <int N>
+void free_energy_n(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
+                   SpaceEvaluation& out) noexcept {
+  const int n = action_count<N>(out.num_actions);
+  const BehaviourConstants& behaviour = behaviour_constants(epsilon, n);
+  double best_q = out.q[0];
+  for (int a = 1; a < n; ++a) best_q = std::max(best_q, out.q[a]);
+  int greedy = 0;
+  for (int a = 0; a < n; ++a) greedy += out.q[a] == best_q;
+  const SpaceEvaluation& ref = main ? *main : out;  // pi_TS(.|s, Main)
+  const double inv_alpha = 1.0 / config.alpha, inv_beta = 1.0 / config.beta;
+  // eq. 7 in log space, shifted by the largest log-weight so that large alpha cannot underflow:
+  // ln w_a = ln pi_B(a) + alpha U^(a), pi* = exp(ln w - max) / sum.
+  std::array<double, max_actions> log_w, alpha_hat;  // entries [0, n) are written before use
+  double top = -std::numeric_limits<double>::infinity();
+  for (int a = 0; a < n; ++a) {
+    const int kind = out.q[a] == best_q ? greedy : 0;
+    out.pi_b[a] = kind > 0 ? behaviour.greedy[kind] : behaviour.base;
+    if (out.pi_b[a] == 0.0) {  // epsilon = 0 and not greedy: pi* = 0
+      log_w[a] = -std::numeric_limits<double>::infinity();
+      continue;
+    }
+    const double u = out.log_pi_ts[a];                          // eq. 3
+    const double hat = u - inv_beta * (u - ref.log_pi_ts[a]);   // eq. 8
+    alpha_hat[a] = config.alpha * hat;
+    log_w[a] = behaviour.log[kind] + alpha_hat[a];
+    top = std::max(top, log_w[a]);
+  }
+  double z = 0.0;
+  for (int a = 0; a < n; ++a) {
+    out.pi_star[a] = memo_exp(log_w[a] - top);
+    z += out.pi_star[a];
+  }
+  const double log_z = memo_log(z) + top;  // ln of the unshifted normaliser
+  double f = 0.0;
+  for (int a = 0; a < n; ++a) {
+    out.pi_star[a] /= z;
+    const double p = out.pi_star[a];
+    if (p == 0.0) continue;  // 0 log 0 = 0
+    // eq. 6 at pi*, with ln pi* = ln w - ln z in closed form.
+    const double log_p = log_w[a] - log_z;           // ln pi*
+    const double log_ratio_b = alpha_hat[a] - log_z;  // ln(pi* / pi_B)
+    f += p * (inv_alpha * log_ratio_b + inv_beta * (log_p - ref.log_pi_ts[a]) - out.log_pi_ts[a]);
+  }
+  out.free_energy = f;
+}
+
+/// evaluate_space for N actions.
+template <int N>
+void evaluate_space_n(const ActionStats* stats, int num_actions, const SpaceEvaluation* main, double epsilon,
+                      const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
+  const int n = action_count<N>(num_actions);
+  out.num_actions = n;
+  std::array<double, max_actions> lo, hi;  // entries [0, n) are written before use
+  const double log_term = interval_log_term(config.nu);
+  for (int a = 0; a < n; ++a) {
+    out.q[a] = stats[a].q;
+    out.n[a] = stats[a].n;
+    out.mu[a] = interval_half_width_from_log(stats[a].n, stats[a].s1, stats[a].s2, log_term);  // eqs. 12-13
+    lo[a] = out.q[a] - out.mu[a];
+    hi[a] = out.q[a] + out.mu[a];
+  }
+  thompson_exact({lo.data(), static_cast<std::size_t>(n)}, {hi.data(), static_cast<std::size_t>(n)},
+                 {out.pi_ts.data(), static_cast<std::size_t>(n)});  // eq. 10
+  for (int a = 0; a < n; ++a) out.log_pi_ts[a] = memo_log(out.pi_ts[a]);  // eq. 3
+  free_energy_n<N>(main, epsilon, config, out);
+}
+
+}  // namespace
 
 void FreeEnergyConfig::validate() const {
   require_positive("alpha", alpha);
@@ -40,96 +192,34 @@ void epsilon_greedy_probabilities(std::span<const double> q, double epsilon, std
   const double best = *std::max_element(q.begin(), q.end());
   int greedy = 0;
   for (double v : q) greedy += v == best;
-  const double base = epsilon / n;
-  const double bonus = (1.0 - epsilon) / greedy;  // ties among the maxima share the greedy mass
-  for (int a = 0; a < n; ++a) out[a] = q[a] == best ? base + bonus : base;
+  const BehaviourConstants& behaviour = behaviour_constants(epsilon, n);
+  for (int a = 0; a < n; ++a) out[a] = q[a] == best ? behaviour.greedy[greedy] : behaviour.base;
 }
 
 void evaluate_free_energy(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
                           SpaceEvaluation& out) noexcept {
-  const int n = out.num_actions;
-  epsilon_greedy_probabilities({out.q.data(), static_cast<std::size_t>(n)}, epsilon,
-                               {out.pi_b.data(), static_cast<std::size_t>(n)});
-  const SpaceEvaluation& ref = main ? *main : out;  // pi_TS(.|s, Main)
-  const double inv_alpha = 1.0 / config.alpha, inv_beta = 1.0 / config.beta;
-  // eq. 7 in log space, shifted by the largest log-weight so that large alpha cannot underflow:
-  // ln w_a = ln pi_B(a) + alpha U^(a), pi* = exp(ln w - max) / sum. pi_B takes at most two
-  // values (greedy or not), so two logs serve every action.
-  std::array<double, max_actions> log_w, alpha_hat;  // entries [0, n) are written before use
-  // ln pi_B: pi_B(a) is eps/n, or eps/n + (1 - eps)/g with g greedy actions; the logs of these
-  // few values are kept per thread for the last (epsilon, n), which changes once per episode.
-  thread_local double memo_epsilon = -1.0;
-  thread_local int memo_n = 0;
-  thread_local std::array<double, max_actions + 1> memo_log{};  // [0]: ln(eps/n); [g]: greedy with g ties
-  if (memo_epsilon != epsilon || memo_n != n) {
-    memo_epsilon = epsilon;
-    memo_n = n;
-    memo_log[0] = std::log(epsilon / n);
-    for (int g = 1; g <= n; ++g) memo_log[g] = std::log(epsilon / n + (1.0 - epsilon) / g);
-  }
-  const double best_q = *std::max_element(out.q.begin(), out.q.begin() + n);
-  int greedy = 0;
-  for (int a = 0; a < n; ++a) greedy += out.q[a] == best_q;
-  double top = -std::numeric_limits<double>::infinity();
-  for (int a = 0; a < n; ++a) {
-    if (out.pi_b[a] == 0.0) {  // epsilon = 0 and not greedy: pi* = 0
-      log_w[a] = -std::numeric_limits<double>::infinity();
-      continue;
-    }
-    const double cached_log_b = memo_log[out.q[a] == best_q ? greedy : 0];
-    const double u = out.log_pi_ts[a];                          // eq. 3
-    const double hat = u - inv_beta * (u - ref.log_pi_ts[a]);   // eq. 8
-    alpha_hat[a] = config.alpha * hat;
-    log_w[a] = cached_log_b + alpha_hat[a];
-    top = std::max(top, log_w[a]);
-  }
-  double z = 0.0;
-  for (int a = 0; a < n; ++a) {
-    out.pi_star[a] = std::exp(log_w[a] - top);
-    z += out.pi_star[a];
-  }
-  const double log_z = std::log(z) + top;  // ln of the unshifted normaliser
-  double f = 0.0;
-  for (int a = 0; a < n; ++a) {
-    out.pi_star[a] /= z;
-    const double p = out.pi_star[a];
-    if (p == 0.0) continue;  // 0 log 0 = 0
-    // eq. 6 at pi*, with ln pi* = ln w - ln z in closed form.
-    const double log_p = log_w[a] - log_z;           // ln pi*
-    const double log_ratio_b = alpha_hat[a] - log_z;  // ln(pi* / pi_B)
-    f += p * (inv_alpha * log_ratio_b + inv_beta * (log_p - ref.log_pi_ts[a]) - out.log_pi_ts[a]);
-  }
-  out.free_energy = f;
+  if (out.num_actions == 4) return free_energy_n<4>(main, epsilon, config, out);  // the grid worlds
+  free_energy_n<0>(main, epsilon, config, out);
 }
 
 void evaluate_space(std::span<const ActionStats> stats, const SpaceEvaluation* main, double epsilon,
                     const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
   const int n = static_cast<int>(stats.size());
   assert(n >= 1 && n <= max_actions);
-  out.num_actions = n;
-  std::array<double, max_actions> lo, hi;  // entries [0, n) are written before use
-  const double log_term = std::log(3.0 / config.nu);
-  for (int a = 0; a < n; ++a) {
-    out.q[a] = stats[a].q;
-    out.n[a] = stats[a].n;
-    out.mu[a] = interval_half_width_from_log(stats[a].n, stats[a].s1, stats[a].s2, log_term);  // eqs. 12-13
-    lo[a] = out.q[a] - out.mu[a];
-    hi[a] = out.q[a] + out.mu[a];
-  }
-  thompson_exact({lo.data(), static_cast<std::size_t>(n)}, {hi.data(), static_cast<std::size_t>(n)},
-                 {out.pi_ts.data(), static_cast<std::size_t>(n)});  // eq. 10
-  for (int a = 0; a < n; ++a) out.log_pi_ts[a] = std::log(out.pi_ts[a]);
-  evaluate_free_energy(main, epsilon, config, out);
+  if (n == 4) return evaluate_space_n<4>(stats.data(), n, main, epsilon, config, out);  // the grid worlds
+  evaluate_space_n<0>(stats.data(), n, main, epsilon, config, out);
 }
 
-void aggregate_stats(std::span<const ActionStats* const> neighbours, int num_actions,
-                     std::span<ActionStats> out) noexcept {
-  // eq. 28: sums of n, S1, S2 over phi(s) and the n-weighted mean of Q (the plain mean of the
-  // neighbours' Q where no updates were made), in one pass over the neighbours.
-  // Local accumulators: `out` may alias nothing here, but the compiler cannot know that.
+namespace {
+
+/// eq. 28 for a fixed number of actions N (N = 0: `num_actions` at run time), so that the loops
+/// unroll and the sums stay in registers.
+template <int N>
+void aggregate_rows(std::span<const ActionStats* const> neighbours, int num_actions, ActionStats* out) noexcept {
+  const int count = action_count<N>(num_actions);
   std::array<double, max_actions> n{}, s1{}, s2{}, nq{}, q_sum{};
   for (const ActionStats* row : neighbours) {
-    for (int a = 0; a < num_actions; ++a) {
+    for (int a = 0; a < count; ++a) {
       n[a] += row[a].n;
       s1[a] += row[a].s1;
       s2[a] += row[a].s2;
@@ -137,8 +227,18 @@ void aggregate_stats(std::span<const ActionStats* const> neighbours, int num_act
       q_sum[a] += row[a].q;
     }
   }
-  for (int a = 0; a < num_actions; ++a)
+  for (int a = 0; a < count; ++a)
     out[a] = {n[a], s1[a], s2[a], n[a] > 0.0 ? nq[a] / n[a] : q_sum[a] / static_cast<double>(neighbours.size())};
+}
+
+}  // namespace
+
+void aggregate_stats(std::span<const ActionStats* const> neighbours, int num_actions,
+                     std::span<ActionStats> out) noexcept {
+  // eq. 28: sums of n, S1, S2 over phi(s) and the n-weighted mean of Q (the plain mean of the
+  // neighbours' Q where no updates were made), in one pass over the neighbours.
+  if (num_actions == 4) return aggregate_rows<4>(neighbours, num_actions, out.data());  // the grid worlds
+  aggregate_rows<0>(neighbours, num_actions, out.data());
 }
 
 FreeEnergySource::FreeEnergySource(const SourceContext& context, FreeEnergyConfig config)

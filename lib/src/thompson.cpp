@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <type_traits>
 
 namespace subgoal {
 
@@ -24,34 +25,58 @@ constexpr GaussRule gauss_rules[4] = {
      {0.17392742256872692869, 0.32607257743127307131, 0.32607257743127307131, 0.17392742256872692869}},
 };
 
-/// The exact computation for N actions; N is a template parameter so the loops unroll.
-template <int N>
-void thompson_exact_n(const double* lo, const double* hi, double* out) noexcept {
-  constexpr int n = N;
-  double floor_all = lo[0];  // below max_k lo_k some F_k is 0, so no piece below it contributes
-  std::array<double, 8> inv_width;
-  for (int k = 0; k < n; ++k) {
-    floor_all = std::max(floor_all, lo[k]);
-    inv_width[k] = hi[k] > lo[k] ? 1.0 / (hi[k] - lo[k]) : 0.0;
+/// Calls f(std::integral_constant<int, K>{}) for the run-time count 1 <= k <= Max, so that the
+/// kernels see a compile-time size.
+template <int Max, int K = 1, class F>
+void with_count(int k, F&& f) {
+  if constexpr (K < Max) {
+    if (k > K) return with_count<Max, K + 1>(k, f);
   }
-  // The end points at or above floor_all, sorted and distinct (insertion sort: at most 16).
-  std::array<double, 16> points{};
-  int num_points = 0;
-  auto insert = [&](double x) {
-    if (x < floor_all) return;
-    int at = num_points;
-    while (at > 0 && points[at - 1] > x) --at;
-    if (at > 0 && points[at - 1] == x) return;
+  f(std::integral_constant<int, K>{});
+}
+
+/// One piece of width `width` with K linear F_b(y) = c0[b] + c1[b] y (y measured from the piece's
+/// start): adds integral_0^width prod_{b != a} F_b(y) dy / width for every a to `integral`, by the
+/// Gauss-Legendre rule exact for degree K - 1.
+template <int K>
+void piece_integrals(const std::array<double, 8>& c0, const std::array<double, 8>& c1, double width,
+                     std::array<double, 8>& integral) noexcept {
+  constexpr GaussRule rule = gauss_rules[(K + 1) / 2 - 1];
+  for (int q = 0; q < rule.points; ++q) {
+    const double y = rule.node[q] * width;
+    // prod_{b != a} F_b(y) for every a, from prefix and suffix products (no division).
+    std::array<double, K + 1> prefix, suffix;
+    prefix[0] = 1.0;
+    for (int b = 0; b < K; ++b) prefix[b + 1] = prefix[b] * (c0[b] + c1[b] * y);
+    suffix[K] = 1.0;
+    for (int b = K - 1; b >= 0; --b) suffix[b] = suffix[b + 1] * (c0[b] + c1[b] * y);
+    for (int a = 0; a < K; ++a) integral[a] += rule.weight[q] * prefix[a] * suffix[a + 1];
+  }
+}
+
+/// The probabilities before the clamp, p_i = P(X_i is the maximum), for N intervals; `floor_all`
+/// is max_k lo_k. N is a template parameter so the loops unroll.
+template <int N>
+void integrate_pieces(const double* lo, const double* hi, double floor_all, double* p) noexcept {
+  constexpr int n = N;
+  std::array<double, 8> inv_width;
+  for (int k = 0; k < n; ++k) inv_width[k] = hi[k] > lo[k] ? 1.0 / (hi[k] - lo[k]) : 0.0;
+  // The end points at or above floor_all, sorted and distinct: floor_all itself (the largest lower
+  // end; no other lower end is at or above it) and the upper ends from floor_all up.
+  std::array<double, 9> points;
+  points[0] = floor_all;
+  int num_points = 1;
+  for (int k = 0; k < n; ++k) {
+    const double x = hi[k];
+    if (x < floor_all) continue;
+    int at = num_points;  // insertion sort: at most 8
+    while (points[at - 1] > x) --at;
+    if (points[at - 1] == x) continue;
     for (int m = num_points; m > at; --m) points[m] = points[m - 1];
     points[at] = x;
     ++num_points;
-  };
-  for (int k = 0; k < n; ++k) {
-    insert(lo[k]);
-    insert(hi[k]);
   }
-
-  std::array<double, 8> p{};
+  for (int i = 0; i < n; ++i) p[i] = 0.0;
   // Continuous X_i: integrate f_i(x) prod_{j != i} F_j(x) piece by piece between consecutive end
   // points. Above max_k lo_k every F_j is 1 (x >= hi_j, or a point mass below x) or linear, and
   // f_i is non-zero exactly when F_i is linear. So on each piece the integrand is a polynomial of
@@ -70,18 +95,8 @@ void thompson_exact_n(const double* lo, const double* hi, double* out) noexcept 
       ++k;
     }
     if (k == 0) continue;
-    const GaussRule& rule = gauss_rules[(k + 1) / 2 - 1];
     std::array<double, 8> integral{};
-    for (int q = 0; q < rule.points; ++q) {
-      const double y = rule.node[q] * width;
-      // prod_{b != a} F_b(y) for every a, from prefix and suffix products (no division).
-      std::array<double, 9> prefix, suffix;
-      prefix[0] = 1.0;
-      for (int b = 0; b < k; ++b) prefix[b + 1] = prefix[b] * (c0[b] + c1[b] * y);
-      suffix[k] = 1.0;
-      for (int b = k - 1; b >= 0; --b) suffix[b] = suffix[b + 1] * (c0[b] + c1[b] * y);
-      for (int a = 0; a < k; ++a) integral[a] += rule.weight[q] * prefix[a] * suffix[a + 1];
-    }
+    with_count<N>(k, [&](auto size) { piece_integrals<size()>(c0, c1, width, integral); });
     for (int a = 0; a < k; ++a) p[active[a]] += integral[a] * width * c1[a];  // f_i = 1 / w_i
   }
   // Point masses at c: every other variable must fall below c; point masses at c tie.
@@ -103,7 +118,10 @@ void thompson_exact_n(const double* lo, const double* hi, double* out) noexcept 
     }
     p[i] = q / ties;
   }
-  // Clamp below at 1e-12 and renormalise (DESIGN.md).
+}
+
+/// Clamp below at `thompson_floor` and renormalise (DESIGN.md).
+void clamp_and_normalise(const double* p, int n, double* out) noexcept {
   double total = 0.0;
   for (int i = 0; i < n; ++i) {
     out[i] = std::max(p[i], thompson_floor);
@@ -112,20 +130,59 @@ void thompson_exact_n(const double* lo, const double* hi, double* out) noexcept 
   for (int i = 0; i < n; ++i) out[i] /= total;
 }
 
+/// The exact computation for N actions.
+template <int N>
+void thompson_exact_n(const double* lo, const double* hi, double* out, bool reduce) noexcept {
+  constexpr int n = N;
+  double floor_all = lo[0];  // below max_k lo_k some F_k is 0, so no piece below it contributes
+  bool continuous = true;
+  for (int k = 0; k < n; ++k) {
+    floor_all = std::max(floor_all, lo[k]);
+    continuous &= hi[k] > lo[k];
+  }
+  std::array<double, 8> p{};
+  if (!reduce || !continuous) {
+    integrate_pieces<N>(lo, hi, floor_all, p.data());
+    return clamp_and_normalise(p.data(), n, out);
+  }
+  // Only the contenders, the intervals reaching above floor_all, can be the maximum: the others lie
+  // wholly below the top interval, so their p is 0 and their F is 1 on every piece. Dropping them
+  // (in index order) leaves the pieces and the products of integrate_pieces unchanged, bit for
+  // bit, and once values settle most states have a single contender (about 3/4 of the evaluations
+  // on four-rooms), whose one piece gives p = w / w.
+  std::array<int, 8> index;
+  std::array<double, 8> clo{}, chi{};
+  int k = 0;
+  for (int j = 0; j < n; ++j) {
+    if (!(hi[j] > floor_all)) continue;
+    index[k] = j;
+    clo[k] = lo[j];
+    chi[k] = hi[j];
+    ++k;
+  }
+  if (k == 1) {
+    const double width = chi[0] - clo[0];
+    p[index[0]] = width * (1.0 / width);  // integral * width * c1 of the single piece
+  } else {
+    std::array<double, 8> cp;
+    with_count<N>(k, [&](auto size) { integrate_pieces<size()>(clo.data(), chi.data(), floor_all, cp.data()); });
+    for (int a = 0; a < k; ++a) p[index[a]] = cp[a];
+  }
+  clamp_and_normalise(p.data(), n, out);
+}
+
 }  // namespace
 
 void thompson_exact(std::span<const double> lo, std::span<const double> hi, std::span<double> out) {
   assert(!lo.empty() && lo.size() <= 8 && hi.size() == lo.size() && out.size() == lo.size());
-  switch (lo.size()) {
-    case 1: return thompson_exact_n<1>(lo.data(), hi.data(), out.data());
-    case 2: return thompson_exact_n<2>(lo.data(), hi.data(), out.data());
-    case 3: return thompson_exact_n<3>(lo.data(), hi.data(), out.data());
-    case 4: return thompson_exact_n<4>(lo.data(), hi.data(), out.data());
-    case 5: return thompson_exact_n<5>(lo.data(), hi.data(), out.data());
-    case 6: return thompson_exact_n<6>(lo.data(), hi.data(), out.data());
-    case 7: return thompson_exact_n<7>(lo.data(), hi.data(), out.data());
-    default: return thompson_exact_n<8>(lo.data(), hi.data(), out.data());
-  }
+  with_count<8>(static_cast<int>(lo.size()),
+             [&](auto size) { thompson_exact_n<size()>(lo.data(), hi.data(), out.data(), true); });
+}
+
+void detail::thompson_exact_unreduced(std::span<const double> lo, std::span<const double> hi, std::span<double> out) {
+  assert(!lo.empty() && lo.size() <= 8 && hi.size() == lo.size() && out.size() == lo.size());
+  with_count<8>(static_cast<int>(lo.size()),
+             [&](auto size) { thompson_exact_n<size()>(lo.data(), hi.data(), out.data(), false); });
 }
 
 void thompson_monte_carlo(std::span<const double> lo, std::span<const double> hi, std::span<double> out,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include "core_test_helpers.hpp"
@@ -229,6 +230,57 @@ TEST_CASE("free energy: evaluate_space agrees with the formulas written out, on 
     CHECK(std::accumulate(g.pi_star.begin(), g.pi_star.begin() + n, 0.0) == doctest::Approx(1.0).epsilon(1e-13));
     CHECK(std::isfinite(m.free_energy));
     CHECK(std::isfinite(g.free_energy));
+  }
+}
+
+TEST_CASE("free energy: evaluate_space gives the same bits whatever was evaluated before, on any thread") {
+  // The hot path memoises ln and exp per thread for recurring arguments; no result may depend on
+  // what the memo holds. Evaluate random pairs of spaces forward, then backward (other memo
+  // contents), then backward on a fresh thread (an empty memo), and compare every field exactly.
+  Rng rng(2024);
+  struct Case {
+    std::vector<ActionStats> main, agg;
+    double eps;
+  };
+  std::vector<Case> cases;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 1 + rng.below(8);
+    auto random_stats = [&] {
+      std::vector<ActionStats> st(static_cast<std::size_t>(n));
+      for (auto& s : st) {
+        s.n = static_cast<double>(rng.below(30));
+        s.q = static_cast<double>(rng.below(3)) - 1 + (trial % 3 == 0 ? 0.0 : 0.1 * rng.uniform());
+        s.s1 = s.n * s.q;
+        s.s2 = s.n * (s.q * s.q + 0.01 * rng.uniform());
+      }
+      return st;
+    };
+    cases.push_back({random_stats(), random_stats(), trial % 2 == 0 ? 0.3 : rng.uniform()});
+  }
+  const FreeEnergyConfig cfg;
+  auto evaluate_all = [&](bool backward) {
+    std::vector<std::pair<SpaceEvaluation, SpaceEvaluation>> out(cases.size());
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      const std::size_t i = backward ? cases.size() - 1 - k : k;
+      evaluate_space(cases[i].main, nullptr, cases[i].eps, cfg, out[i].first);
+      evaluate_space(cases[i].agg, &out[i].first, cases[i].eps, cfg, out[i].second);
+    }
+    return out;
+  };
+  const auto forward = evaluate_all(false);
+  const auto backward = evaluate_all(true);
+  std::vector<std::pair<SpaceEvaluation, SpaceEvaluation>> other_thread;
+  std::thread([&] { other_thread = evaluate_all(true); }).join();
+  auto same_bits = [](const SpaceEvaluation& x, const SpaceEvaluation& y) {  // == on doubles: exact
+    return x.num_actions == y.num_actions && x.q == y.q && x.n == y.n && x.mu == y.mu && x.pi_ts == y.pi_ts &&
+           x.log_pi_ts == y.log_pi_ts && x.pi_b == y.pi_b && x.pi_star == y.pi_star && x.free_energy == y.free_energy;
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    CAPTURE(i);
+    CHECK(same_bits(forward[i].first, backward[i].first));
+    CHECK(same_bits(forward[i].second, backward[i].second));
+    CHECK(same_bits(forward[i].first, other_thread[i].first));
+    CHECK(same_bits(forward[i].second, other_thread[i].second));
   }
 }
 

@@ -224,6 +224,51 @@ TEST_CASE("thompson: exact agrees with numerical integration on random continuou
   }
 }
 
+TEST_CASE("thompson: dropping the intervals that cannot be the maximum changes no bit") {
+  // thompson_exact integrates only the intervals reaching above max_k lo_k; the unreduced
+  // computation integrates all of them. Random sets of 1..8 intervals where some lie wholly below
+  // the top one, some touch it (hi = max lo exactly), some overlap and some are point masses.
+  const std::uint64_t seed = 99;
+  CAPTURE(seed);
+  Rng rng(seed);
+  int reduced_sets = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    CAPTURE(trial);
+    const int n = 1 + rng.below(8);
+    std::vector<double> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
+    const double top_lo = rng.uniform();
+    for (int k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      const int kind = rng.below(5);
+      const double w = 0.01 + rng.uniform();
+      if (kind == 0) {  // wholly below
+        hi[i] = top_lo - rng.uniform();
+        lo[i] = hi[i] - w;
+      } else if (kind == 1) {  // touching from below
+        hi[i] = top_lo;
+        lo[i] = top_lo - w;
+      } else if (kind == 2 && trial % 10 == 0) {  // a point mass (the unreduced path is taken)
+        lo[i] = hi[i] = top_lo - 0.5 + rng.uniform();
+      } else {  // overlapping
+        lo[i] = top_lo - rng.uniform();
+        hi[i] = lo[i] + w + 1.0;
+      }
+    }
+    lo[static_cast<std::size_t>(rng.below(n))] = top_lo;  // one interval starts at max lo
+    for (int k = 0; k < n; ++k) hi[static_cast<std::size_t>(k)] = std::max(hi[static_cast<std::size_t>(k)], lo[static_cast<std::size_t>(k)]);
+    const double floor_all = *std::max_element(lo.begin(), lo.end());
+    reduced_sets += std::count_if(hi.begin(), hi.end(), [&](double h) { return h <= floor_all; }) > 0;
+    std::vector<double> reduced(lo.size()), unreduced(lo.size());
+    thompson_exact(lo, hi, reduced);
+    detail::thompson_exact_unreduced(lo, hi, unreduced);
+    for (int k = 0; k < n; ++k) {
+      CAPTURE(k);
+      CHECK(reduced[static_cast<std::size_t>(k)] == unreduced[static_cast<std::size_t>(k)]);
+    }
+  }
+  CHECK(reduced_sets > 1000);  // the sets do exercise the reduction
+}
+
 TEST_CASE("thompson: exact agrees with Monte-Carlo on random interval sets (200k samples, 4.5 sigma)") {
   // 40 random sets of 2..5 intervals: centres in [-1, 1], half-widths in [0, 1], about one interval
   // in six a point mass and one set in five with a repeated interval. The Monte-Carlo estimate of

@@ -21,6 +21,12 @@ inline constexpr double thompson_floor = 1e-12;
 /// Complexity O(n^3) (n = number of actions).
 void thompson_exact(std::span<const double> lo, std::span<const double> hi, std::span<double> out);
 
+namespace detail {
+/// The same computation without dropping the intervals that cannot be the maximum (every interval
+/// enters the piecewise integration). Kept to test that the reduction changes no bit.
+void thompson_exact_unreduced(std::span<const double> lo, std::span<const double> hi, std::span<double> out);
+}  // namespace detail
+
 /// Monte-Carlo estimate of the same probabilities from `samples` joint draws (the test oracle;
 /// no clamp). Ties between draws split evenly.
 void thompson_monte_carlo(std::span<const double> lo, std::span<const double> hi, std::span<double> out,
