@@ -141,18 +141,21 @@ void free_energy_n(const SpaceEvaluation* main, double epsilon, const FreeEnergy
   out.free_energy = f;
 }
 
-/// evaluate_space for N actions.
+/// eqs. 12-13 for action a: copies Q and n and computes the interval half-width mu.
+void write_width(const ActionStats& stats, double log_term, int a, SpaceEvaluation& out) noexcept {
+  out.q[a] = stats.q;
+  out.n[a] = stats.n;
+  out.mu[a] = interval_half_width_from_log(stats.n, stats.s1, stats.s2, log_term);
+}
+
+/// What follows the widths in a space's evaluation (eq. 10, eq. 3, then free_energy_n), for N
+/// actions; reads `out.num_actions`, `out.q` and `out.mu`.
 template <int N>
-void evaluate_space_n(const ActionStats* stats, int num_actions, const SpaceEvaluation* main, double epsilon,
-                      const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
-  const int n = action_count<N>(num_actions);
-  out.num_actions = n;
+void space_policy_n(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
+                    SpaceEvaluation& out) noexcept {
+  const int n = action_count<N>(out.num_actions);
   std::array<double, max_actions> lo, hi;  // entries [0, n) are written before use
-  const double log_term = interval_log_term(config.nu);
   for (int a = 0; a < n; ++a) {
-    out.q[a] = stats[a].q;
-    out.n[a] = stats[a].n;
-    out.mu[a] = interval_half_width_from_log(stats[a].n, stats[a].s1, stats[a].s2, log_term);  // eqs. 12-13
     lo[a] = out.q[a] - out.mu[a];
     hi[a] = out.q[a] + out.mu[a];
   }
@@ -160,6 +163,12 @@ void evaluate_space_n(const ActionStats* stats, int num_actions, const SpaceEval
                  {out.pi_ts.data(), static_cast<std::size_t>(n)});  // eq. 10
   for (int a = 0; a < n; ++a) out.log_pi_ts[a] = memo_log(out.pi_ts[a]);  // eq. 3
   free_energy_n<N>(main, epsilon, config, out);
+}
+
+void space_policy(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
+                  SpaceEvaluation& out) noexcept {
+  if (out.num_actions == 4) return space_policy_n<4>(main, epsilon, config, out);  // the grid worlds
+  space_policy_n<0>(main, epsilon, config, out);
 }
 
 }  // namespace
@@ -206,8 +215,10 @@ void evaluate_space(std::span<const ActionStats> stats, const SpaceEvaluation* m
                     const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
   const int n = static_cast<int>(stats.size());
   assert(n >= 1 && n <= max_actions);
-  if (n == 4) return evaluate_space_n<4>(stats.data(), n, main, epsilon, config, out);  // the grid worlds
-  evaluate_space_n<0>(stats.data(), n, main, epsilon, config, out);
+  out.num_actions = n;
+  const double log_term = interval_log_term(config.nu);
+  for (int a = 0; a < n; ++a) write_width(stats[a], log_term, a, out);  // eqs. 12-13
+  space_policy(main, epsilon, config, out);
 }
 
 namespace {
@@ -275,18 +286,26 @@ void FreeEnergySource::do_reset() {
   last_choice_.assign(static_cast<std::size_t>(num_states()), static_cast<unsigned char>(Space::main));
   evaluations_.assign(static_cast<std::size_t>(num_states()), 0);
   main_cache_.assign(static_cast<std::size_t>(num_states()), SpaceEvaluation{});
-  main_cache_epsilon_.assign(static_cast<std::size_t>(num_states()), std::numeric_limits<double>::quiet_NaN());
+  refresh_main_widths();
   current_ = Space::main;
   synced_ = false;
+}
+
+void FreeEnergySource::refresh_main_widths() {
+  const double log_term = interval_log_term(config_.nu);
+  for (StateId s = 0; s < num_states(); ++s) {
+    SpaceEvaluation& cached = main_cache_[static_cast<std::size_t>(s)];
+    cached.num_actions = num_actions_;
+    for (int a = 0; a < num_actions_; ++a) write_width(stats(s, a), log_term, a, cached);
+  }
+  main_cache_epsilon_.assign(static_cast<std::size_t>(num_states()), std::numeric_limits<double>::quiet_NaN());
 }
 
 const SpaceEvaluation& FreeEnergySource::main_evaluation(StateId s, double epsilon) const noexcept {
   SpaceEvaluation& cached = main_cache_[static_cast<std::size_t>(s)];
   double& cached_epsilon = main_cache_epsilon_[static_cast<std::size_t>(s)];
-  if (!(cached_epsilon == epsilon)) {  // NaN marks an invalid entry
-    const std::span<const ActionStats> own(&stats_[static_cast<std::size_t>(s * num_actions_)],
-                                           static_cast<std::size_t>(num_actions_));
-    evaluate_space(own, nullptr, epsilon, config_, cached);
+  if (!(cached_epsilon == epsilon)) {  // NaN marks a stale policy part; the widths are current
+    space_policy(nullptr, epsilon, config_, cached);
     cached_epsilon = epsilon;
   }
   return cached;
@@ -329,7 +348,7 @@ void FreeEnergySource::do_begin_episode(StateId start, const QTableView& learner
   // on every change of Q arrives through observe().
   if (!synced_ && learner.values && learner.num_states == num_states() && learner.num_actions == num_actions_) {
     for (std::size_t k = 0; k < stats_.size(); ++k) stats_[k].q = learner.values[k];
-    std::fill(main_cache_epsilon_.begin(), main_cache_epsilon_.end(), std::numeric_limits<double>::quiet_NaN());
+    refresh_main_widths();
     synced_ = true;
   }
   // At an episode's first state m* is evaluated and nothing is counted.
@@ -346,6 +365,8 @@ void FreeEnergySource::do_observe(const Transition& t, const QTableView& learner
   st.s1 += q;
   st.s2 += q * q;
   st.q = q;
+  // Only (s, a) changed: its width is refreshed now, the policy part of Main at s when next needed.
+  write_width(st, interval_log_term(config_.nu), t.action, main_cache_[static_cast<std::size_t>(t.state)]);
   main_cache_epsilon_[static_cast<std::size_t>(t.state)] = std::numeric_limits<double>::quiet_NaN();
   // eq. 14: count a model change at s' when m*(s') differs from m* stored for s.
   const Space next = choose(t.next_state, learner.epsilon);

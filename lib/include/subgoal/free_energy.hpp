@@ -110,6 +110,7 @@ class FreeEnergySource final : public SubgoalSource {
   std::vector<NamedMap> do_diagnostics() const override;
   void do_reset() override;
   Space choose(StateId s, double epsilon) const noexcept;
+  void refresh_main_widths();
   const SpaceEvaluation& main_evaluation(StateId s, double epsilon) const noexcept;
   void aggregation_evaluation(StateId s, const SpaceEvaluation& main, double epsilon,
                               SpaceEvaluation& out) const noexcept;
@@ -122,10 +123,11 @@ class FreeEnergySource final : public SubgoalSource {
   std::vector<double> model_changes_;        // MC(s)
   std::vector<unsigned char> last_choice_;   // m*(s) when last evaluated
   std::vector<int> evaluations_;             // how often m*(s) was evaluated
-  // The main space at s depends only on the statistics of s and on epsilon, which change far less
-  // often than s is evaluated: cache it (invalidated when s is updated or epsilon changes).
+  // The main space at s depends only on the statistics of s and on epsilon. Its q, n and mu are
+  // kept current (one action's width is recomputed per update); the rest is cached for the epsilon
+  // it was computed with (NaN: stale, recomputed when s is next evaluated).
   mutable std::vector<SpaceEvaluation> main_cache_;
-  mutable std::vector<double> main_cache_epsilon_;  // NaN = invalid
+  mutable std::vector<double> main_cache_epsilon_;
   mutable SpaceEvaluation scratch_;                 // the aggregation space of the last choose()
   Space current_ = Space::main;              // m* of the agent's current state
   bool synced_ = false;                      // Q mirrored from the learner since the last reset
