@@ -2,6 +2,7 @@
 // Otsu + NMS post-processing. Run: build/apps/bench_core --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
 #include <memory>
 
 #include "subgoal/benchmark_rooms.hpp"
@@ -63,6 +64,27 @@ void BM_SarsaWithFreeEnergy(benchmark::State& state) {
   state.SetLabel(map->name());
 }
 BENCHMARK(BM_SarsaWithFreeEnergy)->Arg(0)->Arg(1);
+
+void BM_FreeEnergyShortRuns(benchmark::State& state) {
+  // The workload of `subgoal compare`: fresh 50-episode runs, so most steps come from the early,
+  // still-learning episodes (wide, overlapping intervals), unlike BM_SarsaWithFreeEnergy, where one
+  // learner runs for as many episodes as the timing needs and values settle.
+  auto map = std::make_shared<const GridMap>(load_benchmark_room(room_name(static_cast<int>(state.range(0)))));
+  GridWorld env(map);
+  long long steps = 0;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    Sarsa learner(env.num_states(), env.num_actions());
+    FreeEnergySource source(SourceContext{map, env.num_actions(), 1});
+    FreeEnergySteps observer{&source};
+    Rng rng(seed++);
+    for (int episode = 0; episode < 50; ++episode)
+      steps += run_episode(env, learner, rng, map->episode_cap(), observer).steps;
+  }
+  state.SetItemsProcessed(steps);
+  state.SetLabel(map->name());
+}
+BENCHMARK(BM_FreeEnergyShortRuns)->Arg(0)->Arg(1);
 
 void BM_OtsuAndNms(benchmark::State& state) {
   // The model-change map of a 50-episode free-energy run, post-processed as after every episode.

@@ -120,6 +120,54 @@ void integrate_pieces(const double* lo, const double* hi, double floor_all, doub
   }
 }
 
+/// integrate_pieces for K contenders that are all continuous and all reach above floor_all, with
+/// no branch on the data: the pieces run from floor_all over the sorted upper ends, a repeated end
+/// gives a zero-width piece that adds exactly 0, and an interval lying below a piece enters the
+/// products as F = 1 (x * 1 = x exactly). So every product, sum and rule choice is that of
+/// integrate_pieces, bit for bit.
+template <int K>
+void integrate_contenders(const double* lo, const double* hi, double floor_all, double* p) noexcept {
+  std::array<double, K> inv_width, upper;
+  for (int k = 0; k < K; ++k) {
+    inv_width[k] = 1.0 / (hi[k] - lo[k]);
+    upper[k] = hi[k];
+  }
+  for (int i = 1; i < K; ++i)  // insertion sorting network of min/max exchanges
+    for (int j = i; j > 0; --j) {
+      const double a = std::min(upper[j - 1], upper[j]), b = std::max(upper[j - 1], upper[j]);
+      upper[j - 1] = a;
+      upper[j] = b;
+    }
+  for (int k = 0; k < K; ++k) p[k] = 0.0;
+  double x0 = floor_all;
+  for (int m = 0; m < K; ++m) {
+    const double width = upper[m] - x0;
+    std::array<bool, K> linear;
+    std::array<double, K> c0;
+    int count = 0;
+    for (int j = 0; j < K; ++j) {
+      linear[j] = x0 < hi[j];
+      count += linear[j];
+      c0[j] = (x0 - lo[j]) * inv_width[j];
+    }
+    const GaussRule& rule = gauss_rules[(count + 1) / 2 - 1];
+    std::array<double, K> integral{};
+    for (int q = 0; q < rule.points; ++q) {
+      const double y = rule.node[q] * width;
+      std::array<double, K> cdf;
+      for (int j = 0; j < K; ++j) cdf[j] = linear[j] ? c0[j] + inv_width[j] * y : 1.0;
+      std::array<double, K + 1> prefix, suffix;
+      prefix[0] = 1.0;
+      for (int b = 0; b < K; ++b) prefix[b + 1] = prefix[b] * cdf[b];
+      suffix[K] = 1.0;
+      for (int b = K - 1; b >= 0; --b) suffix[b] = suffix[b + 1] * cdf[b];
+      for (int a = 0; a < K; ++a) integral[a] += rule.weight[q] * prefix[a] * suffix[a + 1];
+    }
+    for (int a = 0; a < K; ++a) p[a] += linear[a] ? integral[a] * width * inv_width[a] : 0.0;  // f_i = 1 / w_i
+    x0 = upper[m];
+  }
+}
+
 /// Clamp below at `thompson_floor` and renormalise (DESIGN.md).
 void clamp_and_normalise(const double* p, int n, double* out) noexcept {
   double total = 0.0;
@@ -165,7 +213,7 @@ void thompson_exact_n(const double* lo, const double* hi, double* out, bool redu
     p[index[0]] = width * (1.0 / width);  // integral * width * c1 of the single piece
   } else {
     std::array<double, 8> cp;
-    with_count<N>(k, [&](auto size) { integrate_pieces<size()>(clo.data(), chi.data(), floor_all, cp.data()); });
+    with_count<N>(k, [&](auto size) { integrate_contenders<size()>(clo.data(), chi.data(), floor_all, cp.data()); });
     for (int a = 0; a < k; ++a) p[index[a]] = cp[a];
   }
   clamp_and_normalise(p.data(), n, out);

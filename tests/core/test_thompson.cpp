@@ -227,7 +227,8 @@ TEST_CASE("thompson: exact agrees with numerical integration on random continuou
 TEST_CASE("thompson: dropping the intervals that cannot be the maximum changes no bit") {
   // thompson_exact integrates only the intervals reaching above max_k lo_k; the unreduced
   // computation integrates all of them. Random sets of 1..8 intervals where some lie wholly below
-  // the top one, some touch it (hi = max lo exactly), some overlap and some are point masses.
+  // the top one, some touch it (hi = max lo exactly), some overlap, some repeat an interval or an
+  // upper end, and some are point masses.
   const std::uint64_t seed = 99;
   CAPTURE(seed);
   Rng rng(seed);
@@ -247,6 +248,9 @@ TEST_CASE("thompson: dropping the intervals that cannot be the maximum changes n
       } else if (kind == 1) {  // touching from below
         hi[i] = top_lo;
         lo[i] = top_lo - w;
+      } else if (kind == 3 && k > 0) {  // the previous interval again, or its upper end again
+        hi[i] = hi[i - 1];
+        lo[i] = trial % 2 == 0 ? lo[i - 1] : hi[i] - w;
       } else if (kind == 2 && trial % 10 == 0) {  // a point mass (the unreduced path is taken)
         lo[i] = hi[i] = top_lo - 0.5 + rng.uniform();
       } else {  // overlapping
