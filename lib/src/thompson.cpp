@@ -150,7 +150,8 @@ void integrate_contenders(const double* lo, const double* hi, double floor_all, 
       count += linear[j];
       c0[j] = (x0 - lo[j]) * inv_width[j];
     }
-    const GaussRule& rule = gauss_rules[(count + 1) / 2 - 1];
+    // count = 0 only on a zero-width piece at the largest upper end (it adds 0 whatever the rule).
+    const GaussRule& rule = gauss_rules[(std::max(count, 1) + 1) / 2 - 1];
     std::array<double, K> integral{};
     for (int q = 0; q < rule.points; ++q) {
       const double y = rule.node[q] * width;
