@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "subgoal/baselines/transition_graph.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/episode.hpp"
 #include "subgoal/grid_map.hpp"
@@ -124,6 +125,16 @@ inline Experience record_experience(const std::shared_ptr<const GridMap>& map, i
   const int cap = max_steps > 0 ? max_steps : (map->episode_cap() > 0 ? map->episode_cap() : 100);
   for (int e = 0; e < episodes; ++e) run_episode(env, learner, rng, cap, recorder);
   return experience;
+}
+
+/// The transition counts of recorded experience (every start visited, every step counted).
+inline baselines::TransitionCounts counts_of(const Experience& experience, int num_states) {
+  baselines::TransitionCounts counts(num_states);
+  for (const auto& e : experience) {
+    counts.mark_visited(e.start);
+    for (const auto& s : e.steps) counts.add(s.transition.state, s.transition.next_state);
+  }
+  return counts;
 }
 
 /// Identity state map.

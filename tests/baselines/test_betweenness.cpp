@@ -72,15 +72,6 @@ void check_close(const std::vector<double>& a, const std::vector<double>& b, dou
   }
 }
 
-TransitionCounts counts_of(const test::Experience& experience, int num_states) {
-  TransitionCounts counts(num_states);
-  for (const auto& e : experience) {
-    counts.mark_visited(e.start);
-    for (const auto& s : e.steps) counts.add(s.transition.state, s.transition.next_state);
-  }
-  return counts;
-}
-
 std::shared_ptr<const GridMap> open_grid(int rows, int cols) {
   return test::parse_map(test::open_grid_text(rows, cols), "<open grid>");
 }
@@ -129,7 +120,7 @@ TEST_CASE("betweenness: Boost equals a naive all-pairs count on observed graphs"
   const auto map = test::parse_map(test::two_rooms_text);
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const auto experience = test::record_experience(map, 10, seed);
-    const TransitionCounts counts = counts_of(experience, map->num_states());
+    const TransitionCounts counts = test::counts_of(experience, map->num_states());
     for (GraphKind kind : {GraphKind::undirected, GraphKind::directed}) {
       INFO("seed " << seed << (kind == GraphKind::directed ? " directed" : " undirected"));
       const CompactGraph g = compact_graph(counts, kind);
@@ -199,7 +190,7 @@ TEST_CASE("betweenness: the Brandes-Pich estimate is unbiased and its error shri
   // The graph SARSA observes in 30 episodes of 200 steps on an open 20 x 20 grid.
   const auto map = open_grid(20, 20);
   const auto experience = test::record_experience(map, 30, 4, 0.33, 200);
-  const TransitionCounts counts = counts_of(experience, map->num_states());
+  const TransitionCounts counts = test::counts_of(experience, map->num_states());
   const CompactGraph g = compact_graph(counts, GraphKind::undirected);
   const int n = g.num_vertices();
   REQUIRE(n > 100);

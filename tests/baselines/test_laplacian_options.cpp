@@ -13,7 +13,17 @@ constexpr std::string_view long_corridor =
     "###########\n"
     "#S.......G#\n"
     "###########\n";
+
+/// The largest component of the undirected graph SARSA's experience reveals, with unit weights
+/// (the graph the Laplacian sources build).
+CompactGraph observed_unit_graph(const std::shared_ptr<const GridMap>& map, int episodes, std::uint64_t seed) {
+  const auto experience = test::record_experience(map, episodes, seed);
+  CompactGraph g = compact_graph(test::counts_of(experience, map->num_states()), GraphKind::undirected);
+  std::fill(g.weights.begin(), g.weights.end(), 1.0);
+  return induced_subgraph(g, largest_component(g));
 }
+
+}  // namespace
 
 TEST_CASE("covering options: the ends of a corridor") {
   // The Fiedler vector of a path is cos(pi (i + 1/2) / n): monotone, extremes at the two ends.
@@ -56,15 +66,7 @@ TEST_CASE("covering options: a tree, and the second option after joining the fir
   // Algorithm 1's loop: the second pair is the extremes of the Fiedler vector of the graph with
   // the first pair joined by an edge (an observed, asymmetric graph keeps lambda_2 simple).
   const auto map = test::parse_map(test::two_rooms_text);
-  const auto experience = test::record_experience(map, 10, 8);
-  TransitionCounts counts(map->num_states());
-  for (const auto& e : experience) {
-    counts.mark_visited(e.start);
-    for (const auto& s : e.steps) counts.add(s.transition.state, s.transition.next_state);
-  }
-  CompactGraph g = compact_graph(counts, GraphKind::undirected);
-  std::fill(g.weights.begin(), g.weights.end(), 1.0);
-  g = induced_subgraph(g, largest_component(g));
+  const CompactGraph g = observed_unit_graph(map, 10, 8);
   const CoveringOptions two = covering_options(g, 2, LaplacianKind::unnormalized, EigenMethod::dense);
   std::vector<WeightedEdge> joined;
   for (int u = 0; u < g.num_vertices(); ++u) {
@@ -85,15 +87,7 @@ TEST_CASE("covering options: a tree, and the second option after joining the fir
 
 TEST_CASE("laplacian family: dense and iterative solvers give the same subgoals on rooms") {
   const auto map = test::parse_map(test::two_rooms_text);
-  const auto experience = test::record_experience(map, 20, 5);
-  TransitionCounts counts(map->num_states());
-  for (const auto& e : experience) {
-    counts.mark_visited(e.start);
-    for (const auto& s : e.steps) counts.add(s.transition.state, s.transition.next_state);
-  }
-  CompactGraph g = compact_graph(counts, GraphKind::undirected);
-  std::fill(g.weights.begin(), g.weights.end(), 1.0);
-  g = induced_subgraph(g, largest_component(g));
+  const CompactGraph g = observed_unit_graph(map, 20, 5);
   REQUIRE(g.num_vertices() > 50);
   for (LaplacianKind kind : {LaplacianKind::unnormalized, LaplacianKind::normalized}) {
     CHECK(covering_options(g, 3, kind, EigenMethod::dense).pairs ==

@@ -45,11 +45,7 @@ TEST_CASE("q-cut: the max flow equals a brute-force minimum cut") {
   const auto map = test::parse_map(test::small_two_rooms_text);
   for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
     const auto experience = test::record_experience(map, 4, seed, 0.33, 60);
-    TransitionCounts counts(map->num_states());
-    for (const auto& e : experience) {
-      counts.mark_visited(e.start);
-      for (const auto& s : e.steps) counts.add(s.transition.state, s.transition.next_state);
-    }
+    const TransitionCounts counts = test::counts_of(experience, map->num_states());
     const std::vector<StateId> sources{0};
     std::vector<StateId> sinks;
     std::vector<StateId> free;

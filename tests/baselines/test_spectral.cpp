@@ -26,11 +26,7 @@ CompactGraph path_graph(int n) {
 CompactGraph observed_graph(std::string_view text, int episodes, std::uint64_t seed, int max_steps = 0) {
   const auto map = test::parse_map(text);
   const auto experience = test::record_experience(map, episodes, seed, 0.33, max_steps);
-  TransitionCounts counts(map->num_states());
-  for (const auto& e : experience) {
-    counts.mark_visited(e.start);
-    for (const auto& s : e.steps) counts.add(s.transition.state, s.transition.next_state);
-  }
+  const TransitionCounts counts = test::counts_of(experience, map->num_states());
   const CompactGraph all = compact_graph(counts, GraphKind::undirected);
   return induced_subgraph(all, largest_component(all));
 }

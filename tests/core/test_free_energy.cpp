@@ -991,13 +991,9 @@ TEST_CASE("free energy: a large neighbourhood (L = 6, up to 113 cells) is evalua
 }
 
 TEST_CASE("free energy: mirroring the learner's initial Q refreshes evaluations made before it") {
-  // BUG: FreeEnergySource::do_begin_episode (lib/src/free_energy.cpp, the `if (!synced_ ...)` block)
-  // copies the learner's initial Q into stats_[k].q but does not invalidate main_cache_ /
-  // main_cache_epsilon_. An evaluate(s, eps) made before the first episode (e.g. to draw a fresh
-  // map of m*) caches the main space with Q = 0; after begin_episode with initial_q = 5 the same
-  // evaluate(s, eps) returns the stale cached main space (q = 0, pi_B from the zeros) while the
-  // aggregation space already uses 5. Expected: main.q[a] == 5 for every action, as for a source
-  // that was never evaluated before its first episode.
+  // Regression: the mirror of the learner's initial Q at the first episode once left the main
+  // space cached from an earlier evaluate() (made with Q = 0) in place. After begin_episode with
+  // initial_q = 5, main.q[a] must be 5 for every action, as for a source never evaluated before.
   const auto m = map_from(corridor_text);
   SarsaConfig sc;
   sc.initial_q = 5.0;
