@@ -35,102 +35,22 @@ void with_count(int k, F&& f) {
   f(std::integral_constant<int, K>{});
 }
 
-/// One piece of width `width` with K linear F_b(y) = c0[b] + c1[b] y (y measured from the piece's
-/// start): adds integral_0^width prod_{b != a} F_b(y) dy / width for every a to `integral`, by the
-/// Gauss-Legendre rule exact for degree K - 1.
+/// The continuous part of p_i = P(X_i is the maximum) for K intervals; `floor_all` = max_k lo_k.
+/// Below floor_all some F_k is 0, so the pieces run from floor_all over the sorted upper ends (ends
+/// below floor_all are raised to it). On a piece every F_j is 1 (x >= hi_j, or a point mass below
+/// x) or linear, and f_i is non-zero exactly when F_i is linear, so the integrand
+/// f_i prod_{j != i} F_j is a polynomial of degree k - 1 (k = the number of linear F_j), which
+/// g-point Gauss-Legendre quadrature with 2g - 1 >= k - 1 integrates exactly; every term is
+/// non-negative (no cancellation). No branch depends on the data: an F_j = 1 enters the prefix and
+/// suffix products as a factor 1 (x * 1 = x exactly, so dropping intervals that lie below every
+/// piece changes no bit), and a repeated end gives a zero-width piece, which adds exactly 0.
+/// K is a template parameter so the loops unroll.
 template <int K>
-void piece_integrals(const std::array<double, 8>& c0, const std::array<double, 8>& c1, double width,
-                     std::array<double, 8>& integral) noexcept {
-  constexpr GaussRule rule = gauss_rules[(K + 1) / 2 - 1];
-  for (int q = 0; q < rule.points; ++q) {
-    const double y = rule.node[q] * width;
-    // prod_{b != a} F_b(y) for every a, from prefix and suffix products (no division).
-    std::array<double, K + 1> prefix, suffix;
-    prefix[0] = 1.0;
-    for (int b = 0; b < K; ++b) prefix[b + 1] = prefix[b] * (c0[b] + c1[b] * y);
-    suffix[K] = 1.0;
-    for (int b = K - 1; b >= 0; --b) suffix[b] = suffix[b + 1] * (c0[b] + c1[b] * y);
-    for (int a = 0; a < K; ++a) integral[a] += rule.weight[q] * prefix[a] * suffix[a + 1];
-  }
-}
-
-/// The probabilities before the clamp, p_i = P(X_i is the maximum), for N intervals; `floor_all`
-/// is max_k lo_k. N is a template parameter so the loops unroll.
-template <int N>
 void integrate_pieces(const double* lo, const double* hi, double floor_all, double* p) noexcept {
-  constexpr int n = N;
-  std::array<double, 8> inv_width;
-  for (int k = 0; k < n; ++k) inv_width[k] = hi[k] > lo[k] ? 1.0 / (hi[k] - lo[k]) : 0.0;
-  // The end points at or above floor_all, sorted and distinct: floor_all itself (the largest lower
-  // end; no other lower end is at or above it) and the upper ends from floor_all up.
-  std::array<double, 9> points;
-  points[0] = floor_all;
-  int num_points = 1;
-  for (int k = 0; k < n; ++k) {
-    const double x = hi[k];
-    if (x < floor_all) continue;
-    int at = num_points;  // insertion sort: at most 8
-    while (points[at - 1] > x) --at;
-    if (points[at - 1] == x) continue;
-    for (int m = num_points; m > at; --m) points[m] = points[m - 1];
-    points[at] = x;
-    ++num_points;
-  }
-  for (int i = 0; i < n; ++i) p[i] = 0.0;
-  // Continuous X_i: integrate f_i(x) prod_{j != i} F_j(x) piece by piece between consecutive end
-  // points. Above max_k lo_k every F_j is 1 (x >= hi_j, or a point mass below x) or linear, and
-  // f_i is non-zero exactly when F_i is linear. So on each piece the integrand is a polynomial of
-  // degree k - 1 (k = the number of linear F_j), which g-point Gauss-Legendre quadrature with
-  // 2g - 1 >= k - 1 integrates exactly; every term is non-negative (no cancellation).
-  for (int m = 0; m + 1 < num_points; ++m) {
-    const double x0 = points[m], width = points[m + 1] - x0;
-    std::array<int, 8> active;
-    std::array<double, 8> c0, c1;
-    int k = 0;
-    for (int j = 0; j < n; ++j) {
-      if (hi[j] == lo[j] || x0 >= hi[j]) continue;  // point mass below, or interval below: F_j = 1
-      active[k] = j;
-      c0[k] = (x0 - lo[j]) * inv_width[j];
-      c1[k] = inv_width[j];
-      ++k;
-    }
-    if (k == 0) continue;
-    std::array<double, 8> integral{};
-    with_count<N>(k, [&](auto size) { piece_integrals<size()>(c0, c1, width, integral); });
-    for (int a = 0; a < k; ++a) p[active[a]] += integral[a] * width * c1[a];  // f_i = 1 / w_i
-  }
-  // Point masses at c: every other variable must fall below c; point masses at c tie.
-  for (int i = 0; i < n; ++i) {
-    if (hi[i] != lo[i]) continue;
-    const double c = lo[i];
-    int ties = 1;
-    double q = 1.0;
-    for (int j = 0; j < n && q > 0.0; ++j) {
-      if (j == i) continue;
-      if (hi[j] == lo[j]) {
-        if (lo[j] > c) q = 0.0;
-        else if (lo[j] == c) ++ties;
-      } else if (c <= lo[j]) {
-        q = 0.0;
-      } else if (c < hi[j]) {
-        q *= (c - lo[j]) / (hi[j] - lo[j]);
-      }
-    }
-    p[i] = q / ties;
-  }
-}
-
-/// integrate_pieces for K contenders that are all continuous and all reach above floor_all, with
-/// no branch on the data: the pieces run from floor_all over the sorted upper ends, a repeated end
-/// gives a zero-width piece that adds exactly 0, and an interval lying below a piece enters the
-/// products as F = 1 (x * 1 = x exactly). So every product, sum and rule choice is that of
-/// integrate_pieces, bit for bit.
-template <int K>
-void integrate_contenders(const double* lo, const double* hi, double floor_all, double* p) noexcept {
   std::array<double, K> inv_width, upper;
   for (int k = 0; k < K; ++k) {
-    inv_width[k] = 1.0 / (hi[k] - lo[k]);
-    upper[k] = hi[k];
+    inv_width[k] = hi[k] > lo[k] ? 1.0 / (hi[k] - lo[k]) : 0.0;
+    upper[k] = std::max(hi[k], floor_all);
   }
   for (int i = 1; i < K; ++i)  // insertion sorting network of min/max exchanges
     for (int j = i; j > 0; --j) {
@@ -146,18 +66,18 @@ void integrate_contenders(const double* lo, const double* hi, double floor_all, 
     std::array<double, K> c0;
     int count = 0;
     for (int j = 0; j < K; ++j) {
-      linear[j] = x0 < hi[j];
+      linear[j] = hi[j] != lo[j] && x0 < hi[j];
       count += linear[j];
       c0[j] = (x0 - lo[j]) * inv_width[j];
     }
-    // count = 0 only on a zero-width piece at the largest upper end (it adds 0 whatever the rule).
+    // count = 0 only on a zero-width piece (it adds 0 whatever the rule).
     const GaussRule& rule = gauss_rules[(std::max(count, 1) + 1) / 2 - 1];
     std::array<double, K> integral{};
     for (int q = 0; q < rule.points; ++q) {
       const double y = rule.node[q] * width;
       std::array<double, K> cdf;
       for (int j = 0; j < K; ++j) cdf[j] = linear[j] ? c0[j] + inv_width[j] * y : 1.0;
-      std::array<double, K + 1> prefix, suffix;
+      std::array<double, K + 1> prefix, suffix;  // prod_{b != a} F_b(y) without division
       prefix[0] = 1.0;
       for (int b = 0; b < K; ++b) prefix[b + 1] = prefix[b] * cdf[b];
       suffix[K] = 1.0;
@@ -166,6 +86,30 @@ void integrate_contenders(const double* lo, const double* hi, double floor_all, 
     }
     for (int a = 0; a < K; ++a) p[a] += linear[a] ? integral[a] * width * inv_width[a] : 0.0;  // f_i = 1 / w_i
     x0 = upper[m];
+  }
+}
+
+/// Point masses (zero-width intervals) at c: every other variable must fall below c; point masses
+/// at c tie. Sets p_i for each point mass i.
+template <int N>
+void point_masses(const double* lo, const double* hi, double* p) noexcept {
+  for (int i = 0; i < N; ++i) {
+    if (hi[i] != lo[i]) continue;
+    const double c = lo[i];
+    int ties = 1;
+    double q = 1.0;
+    for (int j = 0; j < N && q > 0.0; ++j) {
+      if (j == i) continue;
+      if (hi[j] == lo[j]) {
+        if (lo[j] > c) q = 0.0;
+        else if (lo[j] == c) ++ties;
+      } else if (c <= lo[j]) {
+        q = 0.0;
+      } else if (c < hi[j]) {
+        q *= (c - lo[j]) / (hi[j] - lo[j]);
+      }
+    }
+    p[i] = q / ties;
   }
 }
 
@@ -192,13 +136,13 @@ void thompson_exact_n(const double* lo, const double* hi, double* out, bool redu
   std::array<double, 8> p{};
   if (!reduce || !continuous) {
     integrate_pieces<N>(lo, hi, floor_all, p.data());
+    point_masses<N>(lo, hi, p.data());
     return clamp_and_normalise(p.data(), n, out);
   }
   // Only the contenders, the intervals reaching above floor_all, can be the maximum: the others lie
   // wholly below the top interval, so their p is 0 and their F is 1 on every piece. Dropping them
-  // (in index order) leaves the pieces and the products of integrate_pieces unchanged, bit for
-  // bit, and once values settle most states have a single contender (about 3/4 of the evaluations
-  // on four-rooms), whose one piece gives p = w / w.
+  // (in index order) changes no bit of integrate_pieces, and once values settle most states have
+  // a single contender (about 3/4 of the evaluations on four-rooms), whose one piece gives w / w.
   std::array<int, 8> index;
   std::array<double, 8> clo{}, chi{};
   int k = 0;
@@ -214,7 +158,7 @@ void thompson_exact_n(const double* lo, const double* hi, double* out, bool redu
     p[index[0]] = width * (1.0 / width);  // integral * width * c1 of the single piece
   } else {
     std::array<double, 8> cp;
-    with_count<N>(k, [&](auto size) { integrate_contenders<size()>(clo.data(), chi.data(), floor_all, cp.data()); });
+    with_count<N>(k, [&](auto size) { integrate_pieces<size()>(clo.data(), chi.data(), floor_all, cp.data()); });
     for (int a = 0; a < k; ++a) p[index[a]] = cp[a];
   }
   clamp_and_normalise(p.data(), n, out);
