@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -86,11 +87,31 @@ double interval_log_term(double nu) noexcept {
   return log_term;
 }
 
-/// The kernels below take the number of actions as N (N = 0: `out.num_actions` at run time), so
+/// The kernels below take the number of actions as N (N = 0: the count given at run time), so
 /// that for the grid worlds' four actions the loops unroll.
 template <int N>
 int action_count(int runtime) noexcept {
   return N > 0 ? N : runtime;
+}
+
+/// Calls f(std::integral_constant<int, 4>{}) for four actions, f(std::integral_constant<int, 0>{})
+/// (the run-time count) otherwise.
+template <class F>
+void with_action_count(int num_actions, F&& f) {
+  if (num_actions == 4) return f(std::integral_constant<int, 4>{});  // the grid worlds
+  f(std::integral_constant<int, 0>{});
+}
+
+/// The largest Q and how many actions attain it (they share pi_B's greedy mass).
+struct Greedy {
+  double best;
+  int count;
+};
+Greedy greedy_of(const double* q, int n) noexcept {
+  Greedy g{q[0], 0};
+  for (int a = 1; a < n; ++a) g.best = std::max(g.best, q[a]);
+  for (int a = 0; a < n; ++a) g.count += q[a] == g.best;
+  return g;
 }
 
 /// evaluate_free_energy for N actions.
@@ -99,10 +120,7 @@ void free_energy_n(const SpaceEvaluation* main, double epsilon, const FreeEnergy
                    SpaceEvaluation& out) noexcept {
   const int n = action_count<N>(out.num_actions);
   const BehaviourConstants& behaviour = behaviour_constants(epsilon, n);
-  double best_q = out.q[0];
-  for (int a = 1; a < n; ++a) best_q = std::max(best_q, out.q[a]);
-  int greedy = 0;
-  for (int a = 0; a < n; ++a) greedy += out.q[a] == best_q;
+  const Greedy greedy = greedy_of(out.q.data(), n);
   const SpaceEvaluation& ref = main ? *main : out;  // pi_TS(.|s, Main)
   const double inv_alpha = 1.0 / config.alpha, inv_beta = 1.0 / config.beta;
   // eq. 7 in log space, shifted by the largest log-weight so that large alpha cannot underflow:
@@ -110,7 +128,7 @@ void free_energy_n(const SpaceEvaluation* main, double epsilon, const FreeEnergy
   std::array<double, max_actions> log_w, alpha_hat;  // entries [0, n) are written before use
   double top = -std::numeric_limits<double>::infinity();
   for (int a = 0; a < n; ++a) {
-    const int kind = out.q[a] == best_q ? greedy : 0;
+    const int kind = out.q[a] == greedy.best ? greedy.count : 0;  // pi_B's value: greedy or not
     out.pi_b[a] = kind > 0 ? behaviour.greedy[kind] : behaviour.base;
     if (out.pi_b[a] == 0.0) {  // epsilon = 0 and not greedy: pi* = 0
       log_w[a] = -std::numeric_limits<double>::infinity();
@@ -167,8 +185,7 @@ void space_policy_n(const SpaceEvaluation* main, double epsilon, const FreeEnerg
 
 void space_policy(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
                   SpaceEvaluation& out) noexcept {
-  if (out.num_actions == 4) return space_policy_n<4>(main, epsilon, config, out);  // the grid worlds
-  space_policy_n<0>(main, epsilon, config, out);
+  with_action_count(out.num_actions, [&](auto n) { space_policy_n<n()>(main, epsilon, config, out); });
 }
 
 }  // namespace
@@ -198,17 +215,14 @@ FreeEnergyConfig FreeEnergyConfig::from_params(const ParamMap& params) {
 
 void epsilon_greedy_probabilities(std::span<const double> q, double epsilon, std::span<double> out) noexcept {
   const int n = static_cast<int>(q.size());
-  const double best = *std::max_element(q.begin(), q.end());
-  int greedy = 0;
-  for (double v : q) greedy += v == best;
+  const Greedy greedy = greedy_of(q.data(), n);
   const BehaviourConstants& behaviour = behaviour_constants(epsilon, n);
-  for (int a = 0; a < n; ++a) out[a] = q[a] == best ? behaviour.greedy[greedy] : behaviour.base;
+  for (int a = 0; a < n; ++a) out[a] = q[a] == greedy.best ? behaviour.greedy[greedy.count] : behaviour.base;
 }
 
 void evaluate_free_energy(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
                           SpaceEvaluation& out) noexcept {
-  if (out.num_actions == 4) return free_energy_n<4>(main, epsilon, config, out);  // the grid worlds
-  free_energy_n<0>(main, epsilon, config, out);
+  with_action_count(out.num_actions, [&](auto n) { free_energy_n<n()>(main, epsilon, config, out); });
 }
 
 void evaluate_space(std::span<const ActionStats> stats, const SpaceEvaluation* main, double epsilon,
@@ -248,8 +262,7 @@ void aggregate_stats(std::span<const ActionStats* const> neighbours, int num_act
                      std::span<ActionStats> out) noexcept {
   // eq. 28: sums of n, S1, S2 over phi(s) and the n-weighted mean of Q (the plain mean of the
   // neighbours' Q where no updates were made), in one pass over the neighbours.
-  if (num_actions == 4) return aggregate_rows<4>(neighbours, num_actions, out.data());  // the grid worlds
-  aggregate_rows<0>(neighbours, num_actions, out.data());
+  with_action_count(num_actions, [&](auto n) { aggregate_rows<n()>(neighbours, num_actions, out.data()); });
 }
 
 FreeEnergySource::FreeEnergySource(const SourceContext& context, FreeEnergyConfig config)
