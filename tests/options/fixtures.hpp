@@ -3,10 +3,15 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "subgoal/benchmark_rooms.hpp"
+#include "subgoal/experiment.hpp"
 #include "subgoal/grid_map.hpp"
 #include "subgoal/grid_world.hpp"
+#include "subgoal/options/build.hpp"
 #include "subgoal/options/option.hpp"
+#include "subgoal/sarsa.hpp"
 
 namespace subgoal::options::testing {
 
@@ -60,5 +65,22 @@ inline OptionSet corridor_options() {
   set.add(corridor_east());
   return set;
 }
+
+/// A detection run on the built-in two-rooms map (default SARSA, seed 1) whose only source is an
+/// ExperienceRecorder: the experience options are built and learned from.
+struct RecordedTwoRoomsRun {
+  explicit RecordedTwoRoomsRun(int episodes) {
+    SubgoalSource* sources[] = {&recorder};
+    Sarsa learner(env.num_states(), 4);
+    DetectionRunConfig config;
+    config.episodes = episodes;
+    Rng rng(1);
+    history = run_detection(env, learner, sources, config, rng);
+  }
+  std::shared_ptr<const GridMap> map = std::make_shared<const GridMap>(load_benchmark_room("two-rooms"));
+  GridWorld env{map};
+  ExperienceRecorder recorder{SourceContext{map, 4, 1}};
+  std::vector<EpisodeRecord> history;
+};
 
 }  // namespace subgoal::options::testing

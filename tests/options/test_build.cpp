@@ -137,15 +137,10 @@ TEST_CASE("ground-truth subgoals: one occupiable cell per bottleneck group") {
 }
 
 TEST_CASE("the experience recorder sees what the detection run's learner saw") {
-  const auto map = std::make_shared<const GridMap>(load_benchmark_room("two-rooms"));
-  const GridWorld env(map);
-  ExperienceRecorder recorder(SourceContext{map, 4, 1});
-  SubgoalSource* sources[] = {&recorder};
-  Sarsa learner(env.num_states(), 4);
-  DetectionRunConfig config;
-  config.episodes = 5;
-  Rng rng(1);
-  const auto history = run_detection(env, learner, sources, config, rng);
+  testing::RecordedTwoRoomsRun run(5);
+  const auto& map = run.map;
+  const auto& history = run.history;
+  ExperienceRecorder& recorder = run.recorder;
   long long steps = 0;
   for (const auto& record : history) steps += record.summary.steps;
   CHECK(static_cast<long long>(recorder.transitions().size()) == steps);

@@ -85,15 +85,10 @@ TEST_CASE("planned doorway options on two-rooms agree with the value of their ow
 }
 
 TEST_CASE("policies learned from a detection run's experience approach the planned ones") {
-  const auto map = std::make_shared<const GridMap>(load_benchmark_room("two-rooms"));
-  const GridWorld env(map);
-  ExperienceRecorder recorder(SourceContext{map, 4, 1});
-  SubgoalSource* sources[] = {&recorder};
-  Sarsa learner(env.num_states(), 4);
-  DetectionRunConfig config;
-  config.episodes = 50;
-  Rng rng(1);
-  run_detection(env, learner, sources, config, rng);
+  const testing::RecordedTwoRoomsRun run(50);
+  const auto& map = run.map;
+  const GridWorld& env = run.env;
+  const ExperienceRecorder& recorder = run.recorder;
 
   const SubgoalList doorway = oracle_subgoals(env);
   BuiltOptions learned = build_options(doorway, recorder.graph(), map->goal(), 4);
