@@ -24,3 +24,9 @@ if(SUBGOAL_BUILD_BENCHMARKS)
                           benchmark::benchmark subgoal_warnings)
   endforeach()
 endif()
+
+# The Python module (on by default when python3-dev, python3-numpy and pybind11-dev are found).
+option(SUBGOAL_BUILD_PYTHON "Build the Python module subgoal (apps/python)" ON)
+if(SUBGOAL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -16,6 +16,7 @@ add_library(subgoal_core STATIC
   src/experiment.cpp
   src/sweep.cpp
   src/plot.cpp
+  src/logged_experience.cpp
 )
 # The continuous-rooms part (issue: continuous rooms) lists its own files here.
 include(${CMAKE_CURRENT_SOURCE_DIR}/continuous.cmake OPTIONAL)

@@ -1,0 +1,323 @@
+// Subgoal sources fed from Python: step by step or from numpy arrays of logged transitions.
+// All replay logic is the library's ExperienceReplay (subgoal/logged_experience.hpp).
+#include <chrono>
+
+#include <fmt/format.h>
+
+#include "bind_common.hpp"
+#include "subgoal/io.hpp"
+#include "subgoal/logged_experience.hpp"
+
+namespace subgoal::python {
+namespace {
+
+/// The numpy columns of a log, kept alive while the C++ spans point into them.
+struct Columns {
+  py::array_t<std::int64_t, py::array::c_style> episode, state, action, next_state, next_action;
+  py::array_t<double, py::array::c_style> reward;
+  py::array_t<std::uint8_t, py::array::c_style> terminated, truncated;
+  bool has_next_action = false;
+
+  Columns(const py::handle& ep, const py::handle& s, const py::handle& a, const py::handle& r, const py::handle& s2,
+          const py::handle& term, const py::handle& trunc, const py::handle& next)
+      : episode(int_column(ep, "episode")), state(int_column(s, "state")), action(int_column(a, "action")),
+        next_state(int_column(s2, "next_state")), reward(real_column(r, "reward")),
+        terminated(flag_column(term, "terminated")), truncated(flag_column(trunc, "truncated")) {
+    if (!next.is_none()) {
+      next_action = int_column(next, "next_action");
+      has_next_action = true;
+    }
+  }
+  template <class T>
+  static std::span<const T> span(const py::array_t<T, py::array::c_style>& a) {
+    return {a.data(), static_cast<std::size_t>(a.size())};
+  }
+  ExperienceColumns view() const {
+    ExperienceColumns c{span(episode), span(state), span(action), span(reward), span(next_state),
+                        span(terminated), span(truncated), {}};
+    if (has_next_action) c.next_action = span(next_action);
+    return c;
+  }
+};
+
+py::dict experience_dict(const LoggedExperience& log) {
+  py::dict d;
+  d["episode"] = to_numpy(log.episode);
+  d["state"] = to_numpy(log.state);
+  d["action"] = to_numpy(log.action);
+  d["reward"] = to_numpy(log.reward);
+  d["next_state"] = to_numpy(log.next_state);
+  d["terminated"] = to_numpy(log.terminated).attr("astype")("bool");
+  d["truncated"] = to_numpy(log.truncated).attr("astype")("bool");
+  if (!log.next_action.empty()) d["next_action"] = to_numpy(log.next_action);
+  return d;
+}
+
+/// One registered source with its own replay (the learner view it needs).
+class PySource {
+ public:
+  PySource(const std::string& name, const py::object& map, const py::object& params, long long seed,
+           const std::string& q, SarsaConfig sarsa)
+      : name_(name), map_(to_map(map)) {
+    if (seed < 0) throw py::value_error("seed: must be >= 0");
+    QSource mode;
+    if (q == "sarsa") mode = QSource::replayed_sarsa;
+    else if (q == "caller") mode = QSource::caller;
+    else throw ConfigError("q", fmt::format("'{}' is not 'sarsa' (replay SARSA on the stream) or 'caller'", q));
+    const SourceContext context{map_, map_->num_actions(), static_cast<std::uint64_t>(seed)};
+    source_ = registry().create(name, context, to_params(params));
+    replay_ = std::make_unique<ExperienceReplay>(map_->num_states(), map_->num_actions(),
+                                                 std::vector<SubgoalSource*>{source_.get()}, mode, sarsa);
+  }
+
+  /// The caller's view in caller mode (epsilon: given, else the schedule's for this episode).
+  std::optional<QTableView> view(const py::object& q, const py::object& epsilon, const char* where) {
+    if (replay_->q_source() != QSource::caller) {
+      if (!q.is_none()) throw ConfigError("q", fmt::format("{}: this source replays SARSA (q='sarsa'); create it with q='caller' to pass Q", where));
+      return std::nullopt;
+    }
+    if (q.is_none()) throw ConfigError("q", fmt::format("{}: this source takes the caller's Q (q='caller'): pass q=", where));
+    q_ = real_table(q, "q", map_->num_states(), map_->num_actions());
+    double eps = replay_->learner().config().schedule.epsilon(replay_->learner().episode());
+    if (!epsilon.is_none()) eps = epsilon.cast<double>();
+    require_in_range("epsilon", eps, 0.0, 1.0);
+    return QTableView{q_.data(), map_->num_states(), map_->num_actions(), eps};
+  }
+
+  void begin_episode(long long start, const py::object& q, const py::object& epsilon) {
+    const StateId s = checked_state(start, map_->num_states(), "start state");
+    const auto v = view(q, epsilon, "begin_episode");
+    replay_->begin_episode(s, v ? &*v : nullptr);
+  }
+
+  void observe(long long s, long long a, double r, long long s2, bool terminated, bool truncated,
+               const py::object& next_action, const py::object& q, const py::object& epsilon) {
+    const Transition t{checked_state(s, map_->num_states(), "state"), checked_action(a, map_->num_actions(), "action"),
+                       r, checked_state(s2, map_->num_states(), "next_state"), terminated, truncated};
+    std::optional<ActionId> next;
+    if (!next_action.is_none()) {
+      const long long na = next_action.cast<long long>();
+      if (na != -1) next = checked_action(na, map_->num_actions(), "next_action");
+    }
+    const auto v = view(q, epsilon, "observe");
+    replay_->observe(t, next, v ? &*v : nullptr);
+  }
+
+  void end_episode() { replay_->end_episode(); }
+
+  void observe_batch(const Columns& columns, const py::object& q, const py::object& epsilon) {
+    py::array_t<double, py::array::c_style> table;
+    std::span<const double> fixed;
+    if (!q.is_none()) {
+      table = real_table(q, "q", map_->num_states(), map_->num_actions());
+      fixed = {table.data(), static_cast<std::size_t>(table.size())};
+    }
+    std::optional<double> eps;
+    if (!epsilon.is_none()) eps = epsilon.cast<double>();
+    const ExperienceColumns view = columns.view();
+    py::gil_scoped_release release;  // the arrays stay alive in `columns` and `table`
+    replay_->replay(view, fixed, eps);
+  }
+
+  py::array_t<double> scores() const {
+    const auto s = source_->scores();
+    return to_numpy(std::vector<double>(s.begin(), s.end()));
+  }
+  py::array_t<StateId> subgoals() const { return to_numpy(source_->subgoals()); }
+  py::object threshold() const {
+    const auto t = source_->threshold();
+    return t ? py::object(py::float_(*t)) : py::object(py::none());
+  }
+  py::list history() const {
+    py::list out;
+    for (const SourceEpisode& e : replay_->history().front()) out.append(to_numpy(e.subgoals));
+    return out;
+  }
+  py::dict diagnostics() const {
+    py::dict out;
+    for (const NamedMap& d : source_->diagnostics()) out[py::str(d.name)] = to_numpy(d.values);
+    return out;
+  }
+  py::array_t<double> q_table() const {
+    const QTableView v = replay_->learner().view();
+    py::array_t<double> out({static_cast<py::ssize_t>(v.num_states), static_cast<py::ssize_t>(v.num_actions)});
+    std::copy(v.values, v.values + v.num_states * v.num_actions, out.mutable_data());
+    return out;
+  }
+  void reset() { replay_->reset(); }
+
+  const std::string& name() const { return name_; }
+  const GridMap& map() const { return *map_; }
+  const ExperienceReplay& replay() const { return *replay_; }
+
+ private:
+  std::string name_;
+  std::shared_ptr<const GridMap> map_;
+  std::unique_ptr<SubgoalSource> source_;
+  std::unique_ptr<ExperienceReplay> replay_;
+  py::array_t<double, py::array::c_style> q_;  // the caller's table of the last step (kept alive)
+};
+
+/// The C++ batch path alone, for the benchmark: copies the log into C++ vectors once, then times
+/// `repeats` fresh replays of it into freshly created sources, with no Python in the loop.
+py::list bench_replay(const py::object& map, const std::vector<std::string>& names, const Columns& columns,
+                      int repeats, long long seed, SarsaConfig sarsa) {
+  const auto m = to_map(map);
+  const ExperienceColumns in = columns.view();
+  LoggedExperience log;
+  log.episode.assign(in.episode.begin(), in.episode.end());
+  log.state.assign(in.state.begin(), in.state.end());
+  log.action.assign(in.action.begin(), in.action.end());
+  log.reward.assign(in.reward.begin(), in.reward.end());
+  log.next_state.assign(in.next_state.begin(), in.next_state.end());
+  log.terminated.assign(in.terminated.begin(), in.terminated.end());
+  log.truncated.assign(in.truncated.begin(), in.truncated.end());
+  log.next_action.assign(in.next_action.begin(), in.next_action.end());
+  py::list seconds;
+  std::vector<double> times;
+  {
+    py::gil_scoped_release release;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const SourceContext context{m, m->num_actions(), static_cast<std::uint64_t>(seed)};
+      for (const std::string& name : names) {
+        auto source = registry().create(name, context);
+        ExperienceReplay replay(m->num_states(), m->num_actions(), {source.get()}, QSource::replayed_sarsa, sarsa);
+        replay.replay(log.columns());
+      }
+      times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+  for (double t : times) seconds.append(t);
+  return seconds;
+}
+
+}  // namespace
+
+void bind_sources(py::module_& m) {
+  m.def("registered_sources", [] {
+    py::list out;
+    for (const SourceInfo& e : registry().entries()) out.append(py::make_tuple(e.name, e.summary));
+    return out;
+  }, "Every registered source as (name, one-line summary).");
+
+  py::class_<Columns>(m, "_Columns")
+      .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>());
+
+  py::class_<PySource>(m, "Source", R"doc(A registered subgoal source fed with your own experience.
+
+Source(name, map, params=None, seed=0, q='sarsa', discount=0.9, schedule='default', epsilon=None,
+       epsilon_decay=None, learning_rate=None, learning_rate_decay=None, initial_q=0.0)
+name: a name from registered_sources(); params: dict of the source's parameters (docs/sources/).
+map: a GridMap, built-in name, map text or a GridEnv - the geometry the source works on.
+q='sarsa': the learner view the source sees is a SARSA learner (these settings) replayed on the
+stream; with the library's own SARSA as the logging agent it reproduces its Q exactly.
+q='caller': pass your own Q table (numpy (states, actions) float64) with every step.
+In 'sarsa' mode a step is applied once its next action is known (next step, next_action=, or
+end_episode), so scores() lag one step until then.)doc")
+      .def(py::init([](const std::string& name, const py::object& map, const py::object& params, long long seed,
+                       const std::string& q, double discount, const std::string& schedule, const py::object& epsilon,
+                       const py::object& epsilon_decay, const py::object& learning_rate,
+                       const py::object& learning_rate_decay, double initial_q) {
+             return std::make_unique<PySource>(name, map, params, seed, q,
+                                               make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate,
+                                                          learning_rate_decay, initial_q));
+           }),
+           py::arg("name"), py::arg("map"), py::arg("params") = py::none(), py::arg("seed") = 0, py::arg("q") = "sarsa",
+           py::arg("discount") = 0.9, py::arg("schedule") = "default", py::arg("epsilon") = py::none(),
+           py::arg("epsilon_decay") = py::none(), py::arg("learning_rate") = py::none(),
+           py::arg("learning_rate_decay") = py::none(), py::arg("initial_q") = 0.0)
+      .def("begin_episode", &PySource::begin_episode, py::arg("start"), py::arg("q") = py::none(),
+           py::arg("epsilon") = py::none(), "Starts an episode in state `start`.")
+      .def("observe", &PySource::observe, py::arg("state"), py::arg("action"), py::arg("reward"),
+           py::arg("next_state"), py::arg("terminated") = false, py::arg("truncated") = false,
+           py::arg("next_action") = py::none(), py::arg("q") = py::none(), py::arg("epsilon") = py::none(),
+           "One transition (s, a, r, s', terminated, truncated); next_action: the action chosen in s', if known.")
+      .def("end_episode", &PySource::end_episode, "Ends the episode; the source recomputes its subgoals.")
+      .def("observe_batch",
+           [](PySource& self, const py::handle& episode, const py::handle& state, const py::handle& action,
+              const py::handle& reward, const py::handle& next_state, const py::handle& terminated,
+              const py::handle& truncated, const py::handle& next_action, const py::object& q,
+              const py::object& epsilon) {
+             const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
+             self.observe_batch(columns, q, epsilon);
+           },
+           py::arg("episode"), py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"),
+           py::arg("terminated"), py::arg("truncated"), py::arg("next_action") = py::none(), py::kw_only(),
+           py::arg("q") = py::none(), py::arg("epsilon") = py::none(),
+           R"doc(Replays a whole log of numpy columns (one row per transition; episodes contiguous and
+increasing). Every episode in it is begun and ended. In q='caller' mode, q is one fixed
+(states, actions) table for the whole log. Validated before any work (ValueError naming the row
+and column); the GIL is released while it runs.)doc")
+      .def("scores", &PySource::scores, "The per-state score map (float64, num_states).")
+      .def("subgoals", &PySource::subgoals, "Subgoals after the last ended episode (state ids, ascending).")
+      .def_property_readonly("threshold", &PySource::threshold, "Otsu's threshold of the last detection, or None.")
+      .def("history", &PySource::history, "The subgoals after each ended episode, one int array per episode.")
+      .def("diagnostics", &PySource::diagnostics, "Extra per-state maps by name (e.g. the free-energy choice).")
+      .def("q_table", &PySource::q_table, "The replayed SARSA Q table (states, actions).")
+      .def("reset", &PySource::reset, "Back to the freshly created state.")
+      .def_property_readonly("name", &PySource::name)
+      .def_property_readonly("num_states", [](const PySource& s) { return s.map().num_states(); })
+      .def_property_readonly("num_actions", [](const PySource& s) { return s.map().num_actions(); })
+      .def_property_readonly("episodes", [](const PySource& s) { return s.replay().episodes(); })
+      .def_property_readonly("in_episode", [](const PySource& s) { return s.replay().in_episode(); })
+      .def_property_readonly("grid_map", [](const PySource& s) { return s.map(); });
+
+  m.def("record_sarsa_experience",
+        [](const py::object& map, double slip, int episodes, long long seed, int max_steps, const std::string& start,
+           double discount, const std::string& schedule, const py::object& epsilon, const py::object& epsilon_decay,
+           const py::object& learning_rate, const py::object& learning_rate_decay) {
+          if (seed < 0) throw py::value_error("seed: must be >= 0");
+          GridWorldConfig world;
+          world.slip = slip;
+          if (start == "map") world.start = StartMode::map_start;
+          else if (start == "random-corner") world.start = StartMode::random_corner;
+          else throw ConfigError("start", fmt::format("'{}' is not 'map' or 'random-corner'", start));
+          world.validate();
+          DetectionRunConfig run;
+          run.episodes = episodes;
+          run.max_steps = max_steps;
+          run.sarsa = make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, 0.0);
+          const GridWorld env(to_map(map), world);
+          return experience_dict(record_sarsa_experience(env, run, static_cast<std::uint64_t>(seed)));
+        },
+        py::arg("map"), py::arg("slip") = 0.33, py::arg("episodes") = 50, py::arg("seed") = 1, py::arg("max_steps") = 0,
+        py::arg("start") = "map", py::arg("discount") = 0.9, py::arg("schedule") = "default",
+        py::arg("epsilon") = py::none(), py::arg("epsilon_decay") = py::none(), py::arg("learning_rate") = py::none(),
+        py::arg("learning_rate_decay") = py::none(),
+        R"doc(The experience the library's SARSA agent produces in one run of `subgoal detect --seed SEED`
+(same settings), as a dict of numpy columns with next_action.)doc");
+
+  m.def("load_transitions", [](const std::string& path) { return experience_dict(load_transitions_csv(path)); },
+        py::arg("path"), "Reads a CSV transition log (docs/transitions-format.md) into a dict of numpy columns.");
+  m.def("save_transitions",
+        [](const std::string& path, const py::handle& episode, const py::handle& state, const py::handle& action,
+           const py::handle& reward, const py::handle& next_state, const py::handle& terminated,
+           const py::handle& truncated, const py::handle& next_action) {
+          const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
+          const ExperienceColumns view = columns.view();
+          const std::size_t n = view.size();
+          const auto same = [n](std::size_t k, const char* what) {
+            if (k != n) throw ExperienceError(std::min(k, n), what, fmt::format("has {} entries, the state column has {}", k, n));
+          };
+          same(view.episode.size(), "episode");
+          same(view.action.size(), "action");
+          same(view.reward.size(), "reward");
+          same(view.next_state.size(), "next_state");
+          same(view.terminated.size(), "terminated");
+          same(view.truncated.size(), "truncated");
+          if (!view.next_action.empty()) same(view.next_action.size(), "next_action");
+          write_file_atomically(path, transitions_to_csv(view));
+        },
+        py::arg("path"), py::arg("episode"), py::arg("state"), py::arg("action"), py::arg("reward"),
+        py::arg("next_state"), py::arg("terminated"), py::arg("truncated"), py::arg("next_action") = py::none(),
+        "Writes numpy columns as a CSV transition log (the format `subgoal detect --transitions` reads).");
+
+  m.def("_bench_replay",
+        [](const py::object& map, const std::vector<std::string>& names, const Columns& columns, int repeats,
+           long long seed) { return bench_replay(map, names, columns, repeats, seed, SarsaConfig{}); },
+        py::arg("map"), py::arg("names"), py::arg("columns"), py::arg("repeats"), py::arg("seed") = 0,
+        "Benchmark helper: seconds per repeat of the C++ batch replay of the same log, no Python in the loop.");
+}
+
+}  // namespace subgoal::python

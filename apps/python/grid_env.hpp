@@ -1,0 +1,62 @@
+#pragma once
+// The Python grid env (declared here so the options bindings can plan on its model).
+#include "bind_common.hpp"
+#include "subgoal/error.hpp"
+#include "subgoal/experiment.hpp"
+#include "subgoal/grid_world.hpp"
+
+namespace subgoal::python {
+
+/// A GridWorld with the state Gymnasium keeps inside an env: the current state, the generator and
+/// the step count of the time limit (Gymnasium's TimeLimit wrapper, here a constructor argument).
+class GridEnv {
+ public:
+  GridEnv(std::shared_ptr<const GridMap> map, GridWorldConfig config, int max_episode_steps)
+      : world_(std::move(map), config), max_steps_(max_episode_steps) {
+    if (max_steps_ < 0) max_steps_ = default_episode_cap(world_.map());
+  }
+
+  inline py::tuple reset(const py::object& seed, const py::object& /*options*/) {
+    if (!seed.is_none()) {
+      const long long value = seed.cast<long long>();
+      if (value < 0) throw py::value_error("seed: must be >= 0");
+      rng_.reseed(static_cast<std::uint64_t>(value));
+    }
+    state_ = world_.reset(rng_);
+    steps_ = 0;
+    started_ = true;
+    return py::make_tuple(state_, info(state_));
+  }
+
+  py::tuple step(long long action) {
+    if (!started_) throw Error("step: call reset() first");
+    const ActionId a = checked_action(action, world_.num_actions(), "action");
+    const StepResult r = world_.step(state_, a, rng_);
+    state_ = r.next_state;
+    ++steps_;
+    const bool truncated = !r.terminated && max_steps_ > 0 && steps_ >= max_steps_;
+    if (r.terminated || truncated) started_ = false;
+    return py::make_tuple(state_, r.reward, r.terminated, truncated, info(state_));
+  }
+
+  py::dict info(StateId s) const {
+    py::dict d;
+    const Cell c = world_.map().cell(s);
+    d["cell"] = py::make_tuple(c.row, c.col);
+    return d;
+  }
+
+  const GridWorld& world() const { return world_; }
+  int max_steps() const { return max_steps_; }
+  StateId state() const { return state_; }
+
+ private:
+  GridWorld world_;
+  Rng rng_{0};
+  StateId state_ = 0;
+  int steps_ = 0;
+  int max_steps_;
+  bool started_ = false;
+};
+
+}  // namespace subgoal::python

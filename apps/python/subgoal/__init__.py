@@ -1,0 +1,33 @@
+"""subgoal: subgoal (bottleneck) discovery and options for hierarchical RL.
+
+A thin layer over the C++ library (the extension module ``subgoal._subgoal``) plus a small
+pure-Python part (``subgoal.envs``): the Gymnasium-style options wrapper around any env, the
+``Discrete`` space and the episode loop for Python envs. The tutorial is docs/python.md.
+"""
+from ._subgoal import (  # noqa: F401
+    Error,
+    GridMap,
+    Option,
+    OptionLearner,
+    OptionPolicyValues,
+    OptionSet,
+    Rng,
+    Source,
+    TransitionGraph,
+    __version__,
+    benchmark_rooms,
+    build_options,
+    execute_option,
+    learn_option_policies,
+    learner_names,
+    load_transitions,
+    oracle_subgoals,
+    plan_option_policies,
+    record_sarsa_experience,
+    registered_sources,
+    save_transitions,
+)
+from .envs import Discrete, GridEnv, OptionsWrapper, make, run_episode  # noqa: F401
+
+TRANSITION_COLUMNS = ("episode", "state", "action", "reward", "next_state", "terminated", "truncated")
+"""The columns of a transition log, in the order Source.observe_batch takes them."""
