@@ -32,3 +32,11 @@ if(SUBGOAL_BUILD_APPS)
 endif()
 
 add_subdirectory(packaging)
+
+# The Python module's tests (pytest through CTest; exit code 5, "no tests collected", fails too).
+if(SUBGOAL_BUILD_APPS AND SUBGOAL_PYTHON_AVAILABLE)
+  add_test(NAME python.pytest
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${SUBGOAL_PYTHON_PATH} SUBGOAL_CLI=$<TARGET_FILE:subgoal>
+                   ${SUBGOAL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300)
+endif()

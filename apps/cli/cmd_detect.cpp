@@ -13,6 +13,7 @@
 #include "cli/run_options.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/logged_experience.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -21,6 +22,7 @@ struct DetectOptions {
   std::string env;
   std::string map;
   std::string source = "free-energy";
+  std::string transitions;
   double slip = 0.33;
   RunOptions run;
   std::vector<std::string> argv;
@@ -38,15 +40,27 @@ int run_detect(const DetectOptions& o, Streams& io) {
   require_in_range("slip", o.slip, 0.0, 1.0);
   SweepConfig config = make_sweep(o.run, {map}, sources, {o.slip});
 
-  ProgressBar bar(io.err, "detect", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
-  const long long total_episodes = static_cast<long long>(config.runs) * config.run.episodes;
-  const SweepResult result = run_sweep(config, all_sources(), [&](int done, int) {
-    bar.update(static_cast<long long>(done) * config.run.episodes, total_episodes);
-  });
-  bar.finish();
+  SweepResult result;
+  if (!o.transitions.empty()) {
+    // Logged experience (docs/transitions-format.md) instead of the built-in agent: the sources
+    // see a SARSA learner with this run's settings replayed on the log.
+    if (config.runs != 1) throw ConfigError("runs", "--transitions replays one log: --runs must be 1");
+    const LoggedExperience log = load_transitions_csv(o.transitions);
+    validate_transitions_file(log, map->num_states(), map->num_actions());
+    config.run.episodes = std::max(1, count_episodes(log.columns()));
+    result = replay_detection(config, all_sources(), log.columns());
+  } else {
+    ProgressBar bar(io.err, "detect", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
+    const long long total_episodes = static_cast<long long>(config.runs) * config.run.episodes;
+    result = run_sweep(config, all_sources(), [&](int done, int) {
+      bar.update(static_cast<long long>(done) * config.run.episodes, total_episodes);
+    });
+    bar.finish();
+  }
 
   const GroundTruth& truth = result.truths.front();
   nlohmann::json doc = {{"command", "detect"}, {"config", sweep_to_json(config)}};
+  if (!o.transitions.empty()) doc["transitions"] = o.transitions;
   doc["coords"] = nlohmann::json::array();
   for (StateId s = 0; s < map->num_states(); ++s) doc["coords"].push_back({map->cell(s).row, map->cell(s).col});
   doc["ground_truth"] = nlohmann::json::array();
@@ -149,6 +163,9 @@ Command make_detect_command() {
             sub.add_option("--env", o->env, "built-in environment (see `subgoal list`)");
             sub.add_option("--map", o->map, "map file (format: docs/map-format.md)");
             sub.add_option("--source", o->source, "source name, or a comma-separated list, or all")->capture_default_str();
+            sub.add_option("--transitions", o->transitions,
+                           "CSV transition log to replay instead of running the built-in agent "
+                           "(format: docs/transitions-format.md); --env/--map give its geometry and ground truth");
             sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
             add_run_options(sub, o->run);
             return [o, &io]() {

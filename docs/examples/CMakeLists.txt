@@ -12,3 +12,18 @@ foreach(example_source ${SUBGOAL_EXAMPLES})
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(docs.${example} PROPERTIES LABELS docs TIMEOUT 300)
 endforeach()
+
+# Python tutorials: docs/examples/NAME.py run with the built module, output compared with NAME.expected.
+if(SUBGOAL_BUILD_APPS AND SUBGOAL_PYTHON_AVAILABLE)
+  file(GLOB SUBGOAL_PYTHON_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.py)
+  foreach(example_source ${SUBGOAL_PYTHON_EXAMPLES})
+    get_filename_component(example ${example_source} NAME_WE)
+    add_test(NAME docs.${example}
+             COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${SUBGOAL_PYTHON_PATH}
+                     ${CMAKE_COMMAND} -DPROGRAM=${SUBGOAL_PYTHON_EXECUTABLE} -DARGS=${example_source}
+                     -DEXPECTED=${CMAKE_CURRENT_SOURCE_DIR}/${example}.expected
+                     -DWORKDIR=${CMAKE_CURRENT_BINARY_DIR}/${example}.work
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+    set_tests_properties(docs.${example} PROPERTIES LABELS "docs;python" TIMEOUT 300)
+  endforeach()
+endif()

@@ -1,7 +1,7 @@
-# Runs PROGRAM in WORKDIR and compares its standard output with the file EXPECTED.
+# Runs PROGRAM (with the optional list ARGS) in WORKDIR and compares its standard output with the file EXPECTED.
 file(REMOVE_RECURSE ${WORKDIR})
 file(MAKE_DIRECTORY ${WORKDIR})
-execute_process(COMMAND ${PROGRAM} WORKING_DIRECTORY ${WORKDIR}
+execute_process(COMMAND ${PROGRAM} ${ARGS} WORKING_DIRECTORY ${WORKDIR}
                 OUTPUT_VARIABLE actual RESULT_VARIABLE status)
 if(NOT status EQUAL 0)
   message(FATAL_ERROR "${PROGRAM} exited with ${status}:\n${actual}")

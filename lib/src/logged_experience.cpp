@@ -250,6 +250,100 @@ LoggedExperience record_sarsa_experience(const GridWorld& env, const DetectionRu
   return log;
 }
 
+int count_episodes(const ExperienceColumns& log) noexcept {
+  int episodes = 0;
+  for (std::size_t i = 0; i < log.size(); ++i) episodes += i == 0 || log.episode[i] != log.episode[i - 1];
+  return episodes;
+}
+
+SweepResult replay_detection(const SweepConfig& config, const SourceRegistry& registry, const ExperienceColumns& log) {
+  if (config.maps.size() != 1) throw ConfigError("envs", "a replay of logged experience needs exactly one map");
+  if (config.runs != 1) throw ConfigError("runs", "a replay of logged experience is one run (the log)");
+  const auto& map = config.maps.front();
+  validate_experience(log, map->num_states(), map->num_actions());
+  const int episodes = count_episodes(log);
+  if (episodes == 0) throw ExperienceError(0, "episode", "the log holds no transition");
+  for (int c : config.checkpoints)
+    if (c < 1 || c > episodes)
+      throw ConfigError("checkpoints", fmt::format("{} is outside [1, {}] (the episodes in the log)", c, episodes));
+  const SourceContext context{map, map->num_actions(), config.seed};
+  std::vector<std::unique_ptr<SubgoalSource>> owned;
+  std::vector<SubgoalSource*> sources;
+  for (const std::string& name : config.sources) {
+    const auto it = config.source_params.find(name);
+    owned.push_back(registry.create(name, context, it == config.source_params.end() ? ParamMap{} : it->second));
+    sources.push_back(owned.back().get());
+  }
+  ExperienceReplay replay(map->num_states(), map->num_actions(), sources, QSource::replayed_sarsa, config.run.sarsa);
+  replay.replay(log);
+
+  SweepResult out;
+  RunResult run;
+  run.seed = config.seed;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    if (i == 0 || log.episode[i] != log.episode[i - 1]) {
+      run.episodes.emplace_back();
+      run.epsilons.push_back(config.run.sarsa.schedule.epsilon(static_cast<int>(run.epsilons.size())));
+    }
+    EpisodeSummary& e = run.episodes.back();
+    ++e.steps;
+    e.total_reward += log.reward[i];
+    e.terminated = log.terminated[i] != 0;
+    e.truncated = log.truncated[i] != 0;
+  }
+  run.history = replay.history();
+  for (SubgoalSource* src : sources) {
+    const auto scores = src->scores();
+    run.final_scores.emplace_back(scores.begin(), scores.end());
+    run.diagnostics.push_back(src->diagnostics());
+  }
+  out.runs.push_back(std::move(run));
+
+  // The metrics of run_sweep (sweep.cpp), for its one run.
+  GridWorldConfig world;
+  world.slip = 0.0;
+  out.truths.push_back(GroundTruth::from(GridWorld(map, world)));
+  const GroundTruth& truth = out.truths.front();
+  std::vector<int> checkpoints = config.checkpoints;
+  if (checkpoints.empty()) checkpoints.push_back(episodes);
+  const RunResult& r = out.runs.front();
+  for (int k = 0; k < static_cast<int>(sources.size()); ++k) {
+    for (int checkpoint : checkpoints) {
+      MetricRow row;
+      row.source_index = k;
+      row.checkpoint = checkpoint;
+      std::vector<std::vector<Cell>> cells;
+      std::vector<SubgoalList> lists;
+      for (int e = 0; e < checkpoint; ++e) {
+        const SubgoalList& list = r.history[static_cast<std::size_t>(k)][static_cast<std::size_t>(e)].subgoals;
+        cells.emplace_back();
+        for (StateId s : list) cells.back().push_back(map->cell(s));
+        lists.push_back(list);
+      }
+      for (int tol = 0; tol < 2; ++tol) {
+        const DetectionScore sc = score_detection(cells.back(), truth, tol);
+        const double p[] = {sc.precision}, rc[] = {sc.recall}, f[] = {sc.f1}, pr[] = {sc.path_recall};
+        row.precision[tol] = mean_interval(p);
+        row.recall[tol] = mean_interval(rc);
+        row.f1[tol] = mean_interval(f);
+        row.path_recall[tol] = mean_interval(pr);
+      }
+      const double detected[] = {static_cast<double>(cells.back().size())};
+      row.detected = mean_interval(detected);
+      const auto latency = detection_latency(cells, truth, 1);
+      const double lat[] = {latency ? *latency + 1.0 : std::nan("")};
+      row.latency = mean_interval(lat);
+      row.latency_defined = latency ? 1.0 : 0.0;
+      const double change[] = {subgoal_change_rate(lists)};
+      row.change_rate = mean_interval(change);
+      const double hit[] = {hits_any_doorway(cells.back(), truth, 1) ? 1.0 : 0.0};
+      row.hit = mean_interval(hit);
+      out.metrics.push_back(row);
+    }
+  }
+  return out;
+}
+
 namespace {
 constexpr std::array<std::string_view, 8> csv_columns = {"episode",    "state",      "action",    "reward",
                                                           "next_state", "terminated", "truncated", "next_action"};
@@ -281,6 +375,7 @@ std::vector<Field> split_fields(std::string_view line) {
 
 LoggedExperience parse_transitions_csv(std::string_view text, const std::string& source_name) {
   LoggedExperience log;
+  log.source_name = source_name;
   std::array<int, csv_columns.size()> index;
   index.fill(-1);
   int line_number = 0;
@@ -347,9 +442,26 @@ LoggedExperience parse_transitions_csv(std::string_view text, const std::string&
     log.terminated.push_back(flag(5));
     log.truncated.push_back(flag(6));
     if (index[7] >= 0) log.next_action.push_back(integer(7));
+    log.lines.push_back(line_number);
+    for (std::size_t k = 0; k < csv_columns.size(); ++k)
+      log.field_columns.push_back(index[k] >= 0 ? fields[static_cast<std::size_t>(index[k])].column : 0);
   }
   if (!header_seen) throw ParseError(source_name, line_number, 0, "no header line (the file is empty)");
   return log;
+}
+
+void validate_transitions_file(const LoggedExperience& log, int num_states, int num_actions) {
+  try {
+    validate_experience(log.columns(), num_states, num_actions);
+  } catch (const ExperienceError& e) {
+    if (log.lines.size() != log.size() || e.row() >= log.size()) throw;
+    std::size_t k = 0;
+    while (k < csv_columns.size() && csv_columns[k] != e.column()) ++k;
+    const int column = k < csv_columns.size() ? log.field_columns[e.row() * csv_columns.size() + k] : 0;
+    const std::string what = e.what();
+    // "row R, column C: message" -> "C: message" (the line and column say where).
+    throw ParseError(log.source_name, log.lines[e.row()], column, e.column() + what.substr(what.find(':')));
+  }
 }
 
 LoggedExperience load_transitions_csv(const std::string& path) { return parse_transitions_csv(read_file(path), path); }

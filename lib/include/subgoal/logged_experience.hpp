@@ -17,6 +17,7 @@
 #include "subgoal/grid_world.hpp"
 #include "subgoal/sarsa.hpp"
 #include "subgoal/source.hpp"
+#include "subgoal/sweep.hpp"
 
 namespace subgoal {
 
@@ -42,6 +43,12 @@ struct LoggedExperience {
   std::vector<std::int64_t> episode, state, action, next_state, next_action;
   std::vector<double> reward;
   std::vector<std::uint8_t> terminated, truncated;
+  /// Where each row came from when parsed from CSV (empty otherwise): the file name, the 1-based
+  /// line of each row, and per row the 1-based character column of each of its eight fields in
+  /// the order episode, state, action, reward, next_state, terminated, truncated, next_action.
+  std::string source_name;
+  std::vector<int> lines;
+  std::vector<int> field_columns;
   /// Non-owning columns over this log (`next_action` included, even when empty).
   ExperienceColumns columns() const noexcept;
   std::size_t size() const noexcept { return state.size(); }
@@ -152,12 +159,28 @@ class ExperienceReplay {
 LoggedExperience record_sarsa_experience(const GridWorld& env, const DetectionRunConfig& config,
                                          std::uint64_t seed);
 
+/// A detection run over logged experience instead of a live agent, as one run of a sweep:
+/// `config` names one map (the geometry and ground truth), the sources and their parameters, the
+/// seed of the sources' context and the SARSA settings of the replayed learner
+/// (`QSource::replayed_sarsa`); its runs must be 1, and its episode count and slips are ignored
+/// (the log has its own episodes; `config.run.episodes` of the result's metrics is the log's).
+/// The result has the layout and the metrics of `run_sweep` (one run, checkpoints as configured,
+/// else the log's last episode), so the CLI reports both alike. Throws ConfigError / ExperienceError
+/// before any work.
+SweepResult replay_detection(const SweepConfig& config, const SourceRegistry& registry, const ExperienceColumns& log);
+
+/// Number of episodes in a log (distinct contiguous episode indices).
+int count_episodes(const ExperienceColumns& log) noexcept;
+
 /// Parses a CSV transition log (docs/transitions-format.md): a header naming at least the seven
 /// columns episode,state,action,reward,next_state,terminated,truncated (any order; optional
 /// next_action; other columns rejected), then one row per transition; flags are 0/1 or
 /// true/false. Throws ParseError naming `source_name`, the 1-based line and column.
 /// Structural checks (ranges, episodes) are `validate_experience`'s.
 LoggedExperience parse_transitions_csv(std::string_view text, const std::string& source_name);
+/// `validate_experience` for a parsed CSV log, reporting a problem as a ParseError at the line and
+/// column of the offending field (an ExperienceError when the log has no line information).
+void validate_transitions_file(const LoggedExperience& log, int num_states, int num_actions);
 /// Reads and parses a CSV transition log file. Throws Error when unreadable, ParseError when malformed.
 LoggedExperience load_transitions_csv(const std::string& path);
 /// The log as CSV, in the format `parse_transitions_csv` reads (rewards printed round-trip exact).

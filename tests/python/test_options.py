@@ -1,0 +1,113 @@
+"""Options from subgoals, option objects, JSON files, the options wrapper and the learners."""
+import numpy as np
+import pytest
+
+import subgoal
+
+
+@pytest.fixture(scope="module")
+def four_rooms():
+    env = subgoal.make("four-rooms", slip=0.0)
+    graph = subgoal.TransitionGraph.from_model(env)
+    hallways = subgoal.oracle_subgoals(env)
+    options, info = subgoal.build_options(hallways, graph, env.grid_map.goal, env.num_actions)
+    subgoal.plan_option_policies(env, options)
+    return env, options, info
+
+
+def test_build_options_and_arrays(four_rooms):
+    env, options, info = four_rooms
+    assert len(options) == 4 + len(info["built"]) and options.num_extended == len(info["built"])
+    o = options[4]
+    assert o.subgoal == info["built"][0] and not o.is_primitive and options[0].is_primitive
+    assert o.policy_table.shape == (env.num_states, 4)
+    assert np.allclose(o.policy_table.sum(axis=1), 1.0)
+    mask = o.initiation_mask
+    assert mask.dtype == bool and mask.sum() == len(o.initiation_set)
+    beta = o.termination_probabilities
+    assert beta[o.subgoal] == 1.0 and np.all(beta[o.initiation_set] == 0.0)
+    s = int(o.initiation_set[0])
+    assert o.can_start(s) and o.termination(s) == 0.0
+    assert np.array_equal(o.policy(s), o.policy_table[s])
+    assert 4 in set(options.available(s).tolist())
+
+
+def test_nearest_construction_and_learned_policies():
+    log = subgoal.record_sarsa_experience("four-rooms", slip=0.0, episodes=10, seed=1)
+    graph = subgoal.TransitionGraph(104)
+    graph.add_batch(log["state"], log["next_state"])
+    env = subgoal.make("four-rooms", slip=0.0)
+    options, info = subgoal.build_options(subgoal.oracle_subgoals(env), graph, env.grid_map.goal, 4,
+                                          initiation="nearest", nearest_k=10)
+    for k in range(4, len(options)):
+        assert len(options[k].initiation_set) <= 10
+    values = subgoal.learn_option_policies(options, log["state"], log["action"], log["reward"], log["next_state"],
+                                           log["terminated"], log["truncated"])
+    assert isinstance(values, subgoal.OptionPolicyValues)
+    with pytest.raises(ValueError, match="initiation"):
+        subgoal.build_options([1], graph, 0, 4, initiation="everywhere")
+
+
+def test_json_round_trip(four_rooms, tmp_path):
+    env, options, _ = four_rooms
+    path = str(tmp_path / "options.json")
+    options.save(path, env)
+    back = subgoal.OptionSet.load(path, env)
+    assert back.to_json(env) == options.to_json(env)
+    for k in range(4, len(options)):
+        assert np.array_equal(back[k].initiation_set, options[k].initiation_set)
+        assert np.array_equal(back[k].termination_probabilities, options[k].termination_probabilities)
+    with pytest.raises(ValueError):
+        subgoal.OptionSet.from_json("{\"version\": 1")
+    with pytest.raises(ValueError):
+        subgoal.OptionSet.load(path, subgoal.GridMap.builtin("two-rooms"))
+
+
+def test_wrapper_runs_an_option_to_termination(four_rooms):
+    env, options, _ = four_rooms
+    wrapped = subgoal.OptionsWrapper(subgoal.make("four-rooms", slip=0.0), options, discount=0.9, seed=1)
+    assert wrapped.action_space.n == len(options)
+    obs, _ = wrapped.reset(seed=0)
+    mask = wrapped.action_mask()
+    k = next(i for i in range(4, len(options)) if mask[i])
+    obs2, reward, terminated, truncated, info = wrapped.step(k)
+    d = info["duration"]
+    assert info["ended_by"] == "option_terminated" and obs2 == options[k].subgoal
+    # Deterministic moves, no walls on a planned path: every step costs -1.
+    assert reward == pytest.approx(sum(-1.0 * 0.9 ** i for i in range(d)))
+    # The same as the library's execute_option on the same model and draws.
+    assert d == subgoal.execute_option(env, options[k], obs, subgoal.Rng(0), 0.9, 1000)[2]
+    obs3, r, *_ , info = wrapped.step(2)
+    assert info["duration"] == 1 and info["ended_by"] == "primitive"
+    blocked = [i for i in range(4, len(options)) if not wrapped.action_mask()[i]]
+    if blocked:
+        with pytest.raises(ValueError, match="cannot start"):
+            wrapped.step(blocked[0])
+    with pytest.raises(IndexError):
+        wrapped.step(len(options))
+
+
+@pytest.mark.parametrize("kind", subgoal.learner_names())
+def test_library_learners_learn_four_rooms_with_options(four_rooms, kind):
+    env, options, _ = four_rooms
+    learner = subgoal.OptionLearner(options, kind=kind, learn_option_policies=False)
+    run_env = subgoal.OptionsWrapper(subgoal.make("four-rooms", slip=0.0, max_episode_steps=500), options)
+    rng = subgoal.Rng(3)
+    steps = [subgoal.run_episode(run_env, learner, rng)[0] for _ in range(40)]
+    assert learner.episode == 40
+    assert learner.q_table().shape == (env.num_states, len(options))
+    assert np.mean(steps[-10:]) < np.mean(steps[:10])
+    assert learner.option_starts[4:].sum() > 0
+    with pytest.raises(IndexError):
+        learner.begin_episode(-3)
+    with pytest.raises(ValueError, match="learner"):
+        subgoal.OptionLearner(options, kind="td-lambda")
+
+
+def test_custom_option_validation():
+    with pytest.raises(ValueError):
+        subgoal.Option("bad", [0], np.zeros(3), np.full((3, 2), 0.7))
+    o = subgoal.Option("ok", [0, 1], np.array([0.0, 0.0, 1.0]), np.full((3, 2), 0.5), subgoal=2)
+    assert o.can_start(1) and not o.can_start(2) and o.termination(2) == 1.0
+    with pytest.raises(TypeError):
+        subgoal.Option("bad", [0], np.zeros(3), np.full((3, 2), "x"))
