@@ -206,7 +206,7 @@ TEST_CASE("logged experience: CSV round trip and errors with line and column") {
   CHECK(error("episode,state,action,reward,next_state,terminated\n") ==
         "t.csv:1:0: the header lacks the required column 'truncated'");
   CHECK(error("episode,state,action,reward,next_state,terminated,truncated,colour\n") ==
-        "t.csv:1:64: unknown column 'colour' (allowed: episode, state, action, reward, next_state, terminated, "
+        "t.csv:1:61: unknown column 'colour' (allowed: episode, state, action, reward, next_state, terminated, "
         "truncated, next_action)");
   CHECK(error("episode,state,action,reward,next_state,terminated,truncated\n0,0,x,0,0,0,0\n") ==
         "t.csv:2:5: action: 'x' is not an integer");

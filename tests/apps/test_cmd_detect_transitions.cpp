@@ -1,0 +1,71 @@
+// `subgoal detect --transitions`: a logged CSV replayed into the sources gives the live run's
+// scores bit for bit; bad files exit 2 naming the line and column.
+#include <doctest/doctest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_test_helpers.hpp"
+#include "subgoal/benchmark_rooms.hpp"
+#include "subgoal/io.hpp"
+#include "subgoal/logged_experience.hpp"
+
+using namespace subgoal;
+using namespace subgoal::testing;
+
+TEST_CASE("cli: detect --transitions on the library's own SARSA log equals the live run") {
+  const auto dir = fresh_dir("detect-transitions");
+  std::filesystem::create_directories(dir);
+  const GridWorld env(load_benchmark_room("two-rooms"), GridWorldConfig{});
+  DetectionRunConfig config;
+  config.episodes = 10;
+  const LoggedExperience log = record_sarsa_experience(env, config, 5);
+  const std::string path = (dir / "log.csv").string();
+  write_file_atomically(path, transitions_to_csv(log.columns()));
+  const std::vector<std::string> common = {"detect", "--env", "two-rooms", "--seed", "5", "--source",
+                                           "free-energy,visit-frequency", "--format", "json"};
+  auto live_args = common;
+  live_args.insert(live_args.end(), {"--episodes", "10"});
+  auto replay_args = common;
+  replay_args.insert(replay_args.end(), {"--transitions", path});
+  const CliResult live = run_cli(live_args), replayed = run_cli(replay_args);
+  REQUIRE(live.code == 0);
+  REQUIRE(replayed.code == 0);
+  const auto a = nlohmann::json::parse(live.out), b = nlohmann::json::parse(replayed.out);
+  for (const char* source : {"free-energy", "visit-frequency"}) {
+    CAPTURE(source);
+    CHECK(a["runs"][0]["sources"][source]["scores"] == b["runs"][0]["sources"][source]["scores"]);
+    CHECK(a["runs"][0]["sources"][source]["subgoals"] == b["runs"][0]["sources"][source]["subgoals"]);
+  }
+  CHECK(a["summary"] == b["summary"]);
+  CHECK(b["transitions"] == path);
+  // The table output reports the same metrics.
+  auto table_args = replay_args;
+  table_args.resize(table_args.size() - 4);
+  table_args.insert(table_args.end(), {"--transitions", path});
+  CHECK(run_cli(table_args).out.find("P@1") != std::string::npos);
+}
+
+TEST_CASE("cli: detect --transitions with a bad file exits 2 naming the line and column") {
+  const auto dir = fresh_dir("detect-transitions-bad");
+  std::filesystem::create_directories(dir);
+  const auto check = [&](const std::string& text, const std::string& message) {
+    const std::string path = (dir / "bad.csv").string();
+    write_file_atomically(path, text);
+    const CliResult r = run_cli({"detect", "--env", "two-rooms", "--transitions", path});
+    CHECK(r.code == 2);
+    CHECK(r.err == "error: " + path + ":" + message + "\n");
+    CHECK(r.out.empty());
+  };
+  const std::string header = "episode,state,action,reward,next_state,terminated,truncated\n";
+  check(header + "0,0,0,-1,0,0,0\n0,0,7,-1,0,0,0\n", "3:5: action: 7 is outside [0, 4)");
+  check(header + "0,0,0,-1,1,0,0\n0,2,0,-1,0,0,0\n", "3:3: state: 2 is not where row 0 of the same episode ended (1)");
+  check(header + "0,0,0,abc,1,0,0\n", "2:7: reward: 'abc' is not a finite number");
+  check("episode,state\n", "1:0: the header lacks the required column 'action'");
+  const CliResult missing = run_cli({"detect", "--env", "two-rooms", "--transitions", (dir / "none.csv").string()});
+  CHECK(missing.code != 0);
+  const CliResult runs = run_cli({"detect", "--env", "two-rooms", "--runs", "2", "--transitions", (dir / "bad.csv").string()});
+  CHECK(runs.code == 2);
+  CHECK(runs.err.find("runs") != std::string::npos);
+}
