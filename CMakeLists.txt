@@ -18,15 +18,21 @@ option(SUBGOAL_SANITIZE "Build with address and undefined-behaviour sanitizers" 
 option(SUBGOAL_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
 
 include(GNUInstallDirs)
-include(cmake/dependencies.cmake)
 include(cmake/warnings.cmake)
 
+# Each folder is one layer and finds its own third-party packages; dependencies point one way:
+#   apps/ (study, figures, CLI, benchmarks) -> options/, baselines/ -> lib/ (core, continuous)
 add_subdirectory(lib)
 add_subdirectory(baselines)
 add_subdirectory(options)
-if(SUBGOAL_BUILD_APPS)
-  add_subdirectory(apps)
-endif()
+add_subdirectory(apps)
+
+# The umbrella target: every library of the project.
+add_library(subgoal_all INTERFACE)
+set_target_properties(subgoal_all PROPERTIES EXPORT_NAME subgoal)
+target_link_libraries(subgoal_all INTERFACE subgoal::core subgoal::continuous subgoal::baselines subgoal::options
+                                            subgoal::study subgoal::figures)
+add_library(subgoal::subgoal ALIAS subgoal_all)
 if(SUBGOAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,11 +1,22 @@
-# The subgoal CLI (thin: parse, call the library, print) and the benchmark programs.
+# Everything built on the three modules: the study runners and figures (libraries the CLI, the
+# benchmarks and other front ends share), then the subgoal CLI (thin: parse, call the library,
+# print) and the benchmark programs.
+add_subdirectory(study)
+add_subdirectory(figures)
+if(NOT SUBGOAL_BUILD_APPS)
+  return()
+endif()
+
 find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 file(GLOB SUBGOAL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_library(subgoal_cli STATIC ${SUBGOAL_CLI_SOURCES})
 target_include_directories(subgoal_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(subgoal_cli
-  PUBLIC subgoal::core subgoal::baselines subgoal::options
-  PRIVATE CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json TBB::tbb subgoal_warnings)
+  PUBLIC subgoal::core subgoal::continuous subgoal::baselines subgoal::options subgoal::study subgoal::figures
+  PRIVATE CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json subgoal_warnings)
 target_compile_definitions(subgoal_cli PRIVATE SUBGOAL_VERSION="${PROJECT_VERSION}")
 
 add_executable(subgoal main.cpp)
@@ -20,7 +31,6 @@ if(SUBGOAL_BUILD_BENCHMARKS)
   foreach(bench_source ${SUBGOAL_BENCH_SOURCES})
     get_filename_component(bench_name ${bench_source} NAME_WE)
     add_executable(${bench_name} ${bench_source})
-    target_link_libraries(${bench_name} PRIVATE subgoal::core subgoal::baselines subgoal::options
-                          benchmark::benchmark subgoal_warnings)
+    target_link_libraries(${bench_name} PRIVATE subgoal::subgoal benchmark::benchmark subgoal_warnings)
   endforeach()
 endif()

@@ -1,6 +1,8 @@
 # One doctest executable per module, discovered by CTest. Slow statistical tests carry the
 # doctest test-suite "slow"; `ctest -LE slow` skips them, CI runs everything.
 find_package(doctest REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
 include(doctest)
 
 add_library(subgoal_test_main STATIC test_main.cpp)
@@ -24,9 +26,11 @@ function(subgoal_test_suite name)
 endfunction()
 
 subgoal_test_suite(core subgoal::core)
-subgoal_test_suite(continuous subgoal::core)
+subgoal_test_suite(continuous subgoal::continuous subgoal::study)
 subgoal_test_suite(baselines subgoal::baselines)
 subgoal_test_suite(options subgoal::options subgoal::baselines)
+subgoal_test_suite(study subgoal::study subgoal::baselines)
+subgoal_test_suite(figures subgoal::figures)
 if(SUBGOAL_BUILD_APPS)
   subgoal_test_suite(apps subgoal_cli)
 endif()

@@ -3,7 +3,7 @@
 //   bench_continuous --benchmark_filter=FullRun   (a 50-episode run, the paper's setting)
 #include <benchmark/benchmark.h>
 
-#include "subgoal/continuous/experiment.hpp"
+#include "subgoal/study/continuous_experiment.hpp"
 
 using namespace subgoal;
 using namespace subgoal::continuous;

@@ -12,8 +12,9 @@
 #include <fmt/format.h>
 
 #include "cli/common.hpp"
+#include "cli/figures.hpp"
 #include "cli/result_json.hpp"
-#include "subgoal/continuous/experiment.hpp"
+#include "subgoal/study/continuous_experiment.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
 

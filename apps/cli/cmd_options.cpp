@@ -17,7 +17,8 @@
 #include "subgoal/experiment.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/options.hpp"
-#include "subgoal/plot.hpp"
+#include "subgoal/study/downstream.hpp"
+#include "subgoal/figures/plot.hpp"
 
 namespace subgoal::cli {
 
@@ -136,19 +137,10 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   const auto params = options_detail::source_params(o.params, sources);
 
   const GridWorld env(map, world);
-  const SourceContext context{map, env.num_actions(), o.seed};
-  std::vector<std::unique_ptr<SubgoalSource>> created;
-  for (const std::string& name : sources) {
-    const auto p = params.find(name);
-    created.push_back(all_sources().create(name, context, p == params.end() ? ParamMap{} : p->second));
-  }
-  ExperienceRecorder recorder(context);
-  std::vector<SubgoalSource*> pointers;
-  for (auto& s : created) pointers.push_back(s.get());
-  pointers.push_back(&recorder);
-  Sarsa learner(env.num_states(), env.num_actions(), detection.sarsa);
-  Rng rng(o.seed);
-  run_detection(env, learner, pointers, detection, rng);
+  ExperienceRecorder recorder(env.num_states());
+  TransitionObserver* observers[] = {&recorder};
+  const NamedDetectionRun detected =
+      run_named_detection(env, all_sources(), sources, params, detection, o.seed, observers);
 
   struct Built {
     std::string label;
@@ -159,14 +151,14 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   };
   std::vector<Built> all;
   for (const std::string& label : labels) {
-    Built b{label, {}, build_options({}, recorder.graph(), map->goal(), env.num_actions(), build), {}, {}};
+    Built b{label, {}, build_options({}, recorder.counts(), map->goal(), env.num_actions(), build), {}, {}};
     if (label == oracle_label) {
       b.subgoals = oracle_subgoals(env);
     } else {
       const auto it = std::find(sources.begin(), sources.end(), label);
-      b.subgoals = created[static_cast<std::size_t>(it - sources.begin())]->subgoals();
+      b.subgoals = detected.sources[static_cast<std::size_t>(it - sources.begin())]->subgoals();
     }
-    b.options = build_options(b.subgoals, recorder.graph(), map->goal(), env.num_actions(), build);
+    b.options = build_options(b.subgoals, recorder.counts(), map->goal(), env.num_actions(), build);
     OptionSet planned = b.options.options;
     b.optimum = plan_option_policies(env, planned, policy_config);
     if (policy == PolicyMode::learned) learn_option_policies(b.options.options, recorder.transitions(), policy_config);

@@ -10,7 +10,6 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <tbb/global_control.h>
 
 #include "cli/cmd_options.hpp"
 #include "cli/common.hpp"
@@ -19,7 +18,8 @@
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/options.hpp"
-#include "subgoal/plot.hpp"
+#include "subgoal/study/downstream.hpp"
+#include "subgoal/figures/plot.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -122,7 +122,6 @@ int run_train(const TrainOptions& o, Streams& io) {
   }
   if (o.format != "table" && o.format != "json" && o.format != "csv")
     throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json, csv)", o.format));
-  if (o.threads < 0 || o.threads > 1024) throw ConfigError("threads", fmt::format("{} is outside [0, 1024] (0 = all cores)", o.threads));
 
   DownstreamConfig config;
   config.sources = sources;
@@ -132,6 +131,7 @@ int run_train(const TrainOptions& o, Streams& io) {
   config.episodes = o.episodes;
   config.max_steps = o.max_steps;
   config.seed = o.seed;
+  config.threads = o.threads;
   config.detection.episodes = o.detection_episodes;
   config.detection.sarsa.schedule = Schedule::preset(o.schedule);
   config.detection.sarsa.discount = o.detection_discount;
@@ -172,9 +172,6 @@ int run_train(const TrainOptions& o, Streams& io) {
              static_cast<long long>(tasks) * configurations * static_cast<long long>(learners.size()) * config.runs * config.episodes;
   }
 
-  std::unique_ptr<tbb::global_control> limit;
-  if (o.threads > 0)
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(o.threads));
   ProgressBar bar(io.err, "train", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
   long long offset = 0;
   std::vector<DownstreamResult> results;

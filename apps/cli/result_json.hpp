@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "subgoal/sweep.hpp"
+#include "subgoal/study/sweep.hpp"
 
 namespace subgoal::cli {
 

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "subgoal/sweep.hpp"
+#include "subgoal/study/sweep.hpp"
 
 namespace CLI {
 class App;

@@ -46,7 +46,8 @@ void register_sources(SourceRegistry& registry) {
   registry.add({"relative-novelty", "states where novelty jumps along trajectories (Simsek & Barto 2004)", simple<RelativeNoveltySource, RelativeNoveltyConfig>()});
   registry.add({"covering-options", "extremes of the Fiedler vector, covering options (Jinnai et al. 2019)", laplacian(LaplacianFamily::covering_options)});
   registry.add({"eigenoptions", "extremes of the smallest Laplacian eigenvectors, eigenoptions (Machado et al. 2017)", laplacian(LaplacianFamily::eigenoptions)});
-  registry.add({"oracle", "the map's ground-truth bottlenecks (metric ceiling)", simple<OracleSource, OracleConfig>()});
+  registry.add({"oracle", "the map's ground-truth bottlenecks (metric ceiling)", simple<OracleSource, OracleConfig>(),
+                /*reads_ground_truth=*/true});
   registry.add({"random", "uniformly random cells (metric chance level)", simple<RandomSource, RandomConfig>()});
   registry.add({"free-energy-rate", "free-energy model changes per visit, with a minimum-visit rule", free_energy_variant(FreeEnergyVariant::rate)});
   registry.add({"free-energy-entry", "free-energy model changes counted only on moves between states", free_energy_variant(FreeEnergyVariant::entry)});

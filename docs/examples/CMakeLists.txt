@@ -4,7 +4,7 @@ file(GLOB SUBGOAL_EXAMPLES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(example_source ${SUBGOAL_EXAMPLES})
   get_filename_component(example ${example_source} NAME_WE)
   add_executable(example_${example} ${example_source})
-  target_link_libraries(example_${example} PRIVATE subgoal::core subgoal::baselines subgoal::options subgoal_warnings)
+  target_link_libraries(example_${example} PRIVATE subgoal::subgoal subgoal_warnings)
   add_test(NAME docs.${example}
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:example_${example}>
                    -DEXPECTED=${CMAKE_CURRENT_SOURCE_DIR}/${example}.expected

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "subgoal/benchmark_rooms.hpp"
-#include "subgoal/sweep.hpp"
+#include "subgoal/study/sweep.hpp"
 
 namespace {
 

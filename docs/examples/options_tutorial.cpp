@@ -15,6 +15,7 @@
 #include "subgoal/experiment.hpp"
 #include "subgoal/free_energy.hpp"
 #include "subgoal/options.hpp"
+#include "subgoal/study/downstream.hpp"
 
 using namespace subgoal;
 using namespace subgoal::options;
@@ -53,20 +54,21 @@ int main() {
   const GridWorld env(map);
   const SourceContext context{map, env.num_actions(), /*seed=*/1};
   FreeEnergySource free_energy(context);
-  ExperienceRecorder recorder(context);
-  SubgoalSource* sources[] = {&free_energy, &recorder};
+  ExperienceRecorder recorder(env.num_states());
+  SubgoalSource* sources[] = {&free_energy};
+  TransitionObserver* observers[] = {&recorder};
   Sarsa learner(env.num_states(), env.num_actions());
   DetectionRunConfig detection;  // 50 episodes, the paper's SARSA settings
   Rng rng(1);
-  run_detection(env, learner, sources, detection, rng);
-  std::printf("four-rooms: %zu transitions recorded, %lld edges in the observed graph\n",
-              recorder.transitions().size(), recorder.graph().num_edges());
+  run_detection(env, learner, sources, detection, rng, {.behaviour = {}, .observers = observers, .progress = {}});
+  std::printf("four-rooms: %zu transitions recorded, %d edges in the observed graph\n",
+              recorder.transitions().size(), recorder.counts().num_arcs());
   std::printf("free-energy subgoals: %s\n", cells(*map, free_energy.subgoals()).c_str());
   const SubgoalList hallways = oracle_subgoals(env);
   std::printf("ground-truth subgoals: %s\n", cells(*map, hallways).c_str());
 
   // --- 2. Options from a plain subgoal list; the source does not matter. ---
-  BuiltOptions built = build_options(hallways, recorder.graph(), map->goal(), env.num_actions());
+  BuiltOptions built = build_options(hallways, recorder.counts(), map->goal(), env.num_actions());
   for (OptionId o = env.num_actions(); o < built.options.size(); ++o)
     std::printf("  %s: to %s, |I| = %zu\n", built.options[o].name().c_str(), cells(*map, {built.options[o].subgoal()}).c_str(),
                 built.options[o].initiation_set().size());
@@ -92,7 +94,7 @@ int main() {
   sparse.goal_reward = 1.0;
   sparse.wall_reward = 0.0;
   const GridWorld transfer(map->with_goal({8, 9}), sparse);
-  BuiltOptions for_transfer = build_options(hallways, recorder.graph(), transfer.map().goal(), env.num_actions());
+  BuiltOptions for_transfer = build_options(hallways, recorder.counts(), transfer.map().goal(), env.num_actions());
   const OptionPolicyLearner values = learn_option_policies(for_transfer.options, recorder.transitions());
   const OptionSet primitives(env.num_states(), env.num_actions());
   const OptionPolicyLearner no_values(primitives);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cmd_continuous.hpp"
+#include "cli/figures.hpp"
 #include "cli/command.hpp"
 #include "cli_test_helpers.hpp"
 #include "subgoal/error.hpp"
@@ -157,4 +158,20 @@ TEST_CASE("geometry JSON round-trips and rejects unknown keys") {
   auto doc = subgoal::cli::geometry_to_json(g);
   doc["wals"] = nlohmann::json::array();
   CHECK_THROWS_AS(subgoal::cli::geometry_from_json(doc), subgoal::ConfigError);
+}
+
+TEST_CASE("the binned-map figure shows the maximum bin in full red and walls in black") {
+  const subgoal::continuous::RoomsGeometry g = subgoal::continuous::RoomsGeometry::two_rooms();
+  const subgoal::continuous::BinGrid b = subgoal::continuous::BinGrid::over(g, 0.1);
+  std::vector<double> v(static_cast<std::size_t>(b.size()), 0.0);
+  v[static_cast<std::size_t>(b.index(subgoal::Cell{0, 1}))] = 4.0;
+  v[static_cast<std::size_t>(b.index(subgoal::Cell{0, 2}))] = 2.0;
+  const subgoal::plot::Image img = subgoal::cli::render_binned_map(g, b, v, {}, "test", 100);
+  CHECK(img.width() == 100 + 24);
+  // Bin (0, c) centre: x = 12 + 10 c + 5, y = top + 5, top = title + 12.
+  const int top = subgoal::plot::Image::text_height(2) + 10 + 12;
+  CHECK(img.get(12 + 15, top + 5) == subgoal::plot::Rgb{255, 0, 0});
+  CHECK(img.get(12 + 25, top + 5) == subgoal::plot::Rgb{255, 128, 128});
+  CHECK(img.get(12 + 50, top + 80) == subgoal::plot::black);  // the wall segment at x = 0.5
+  CHECK(img.get(12 + 35, top + 80) == subgoal::plot::white);  // an empty bin
 }

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "subgoal/baselines/transition_graph.hpp"
+#include "subgoal/transition_graph.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/episode.hpp"
 #include "subgoal/grid_map.hpp"
@@ -128,8 +128,8 @@ inline Experience record_experience(const std::shared_ptr<const GridMap>& map, i
 }
 
 /// The transition counts of recorded experience (every start visited, every step counted).
-inline baselines::TransitionCounts counts_of(const Experience& experience, int num_states) {
-  baselines::TransitionCounts counts(num_states);
+inline TransitionCounts counts_of(const Experience& experience, int num_states) {
+  TransitionCounts counts(num_states);
   for (const auto& e : experience) {
     counts.mark_visited(e.start);
     for (const auto& s : e.steps) counts.add(s.transition.state, s.transition.next_state);

@@ -1,7 +1,7 @@
 // Statistical checks of the full continuous experiment (defaults, 50 episodes); slow.
 #include <doctest/doctest.h>
 
-#include "subgoal/continuous/experiment.hpp"
+#include "subgoal/study/continuous_experiment.hpp"
 
 using namespace subgoal;
 using namespace subgoal::continuous;

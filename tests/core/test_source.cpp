@@ -265,9 +265,11 @@ TEST_CASE("run_detection: deterministic, records per-episode subgoals, checks it
     DetectionRunConfig cfg;
     cfg.episodes = 12;
     Rng rng(seed);
-    auto h = run_detection(env, learner, sources, cfg, rng, [&](int done, int total) {
-      if (progress) progress->push_back(done * 1000 + total);
-    });
+    DetectionHooks hooks;
+    hooks.progress = [&](long long done, long long total) {
+      if (progress) progress->push_back(static_cast<int>(done * 1000 + total));
+    };
+    auto h = run_detection(env, learner, sources, cfg, rng, hooks);
     return std::make_pair(h, src.model_changes());
   };
   std::vector<int> progress;

@@ -66,20 +66,20 @@ inline OptionSet corridor_options() {
   return set;
 }
 
-/// A detection run on the built-in two-rooms map (default SARSA, seed 1) whose only source is an
-/// ExperienceRecorder: the experience options are built and learned from.
+/// A detection run on the built-in two-rooms map (default SARSA, seed 1) with no source, watched by
+/// an ExperienceRecorder: the experience options are built and learned from.
 struct RecordedTwoRoomsRun {
   explicit RecordedTwoRoomsRun(int episodes) {
-    SubgoalSource* sources[] = {&recorder};
     Sarsa learner(env.num_states(), 4);
     DetectionRunConfig config;
     config.episodes = episodes;
     Rng rng(1);
-    history = run_detection(env, learner, sources, config, rng);
+    TransitionObserver* observers[] = {&recorder};
+    history = run_detection(env, learner, {}, config, rng, {{}, observers, {}});
   }
   std::shared_ptr<const GridMap> map = std::make_shared<const GridMap>(load_benchmark_room("two-rooms"));
   GridWorld env{map};
-  ExperienceRecorder recorder{SourceContext{map, 4, 1}};
+  ExperienceRecorder recorder{map->num_states()};
   std::vector<EpisodeRecord> history;
 };
 

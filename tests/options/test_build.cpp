@@ -1,4 +1,4 @@
-// Building options from subgoal lists: the transition graph, the recorder, both initiation-set
+// Building options from subgoal lists: hop distances on the observed graph, the recorder, both initiation-set
 // constructions, the skipped subgoals, and the ground-truth subgoals of the benchmark rooms.
 #include <algorithm>
 
@@ -18,40 +18,43 @@ namespace {
 StateId id(const GridMap& map, int row, int col) { return *map.state_at({row, col}); }
 }  // namespace
 
-TEST_CASE("the transition graph keeps sorted, unique edges and ignores bumps") {
-  TransitionGraph g(4);
-  g.add(2, 1);
-  g.add(0, 1);
-  g.add(2, 1);
-  g.add(3, 3);
-  g.add(Transition{1, 3, -1, 2, false, false});
-  CHECK(g.num_edges() == 3);
-  CHECK(g.successors(2) == std::vector<StateId>{1});
-  CHECK(g.predecessors(1) == std::vector<StateId>{0, 2});
-  CHECK(g.visited(1));
-  CHECK_FALSE(g.visited(3));
-  g.add(Transition{3, 0, -10, 3, false, false});  // a bump still marks the state visited
-  CHECK(g.visited(3));
-  CHECK(g.num_edges() == 3);
-  CHECK(g.distances_to(1) == std::vector<int>{1, 0, 1, -1});
+TEST_CASE("hop distances to a state follow observed arcs backwards and stop at blocked states") {
+  TransitionCounts counts(4);
+  counts.add(2, 1);
+  counts.add(0, 1);
+  counts.add(2, 1);
+  counts.add(3, 3);  // a bump: no arc, but the state is visited
+  CHECK(counts.num_arcs() == 2);
+  CHECK(counts.visited(3));
+  const CompactGraph backward = reversed(compact_graph(counts, GraphKind::directed));
+  CHECK(hops_to(backward, 1) == std::vector<int>{1, 0, 1, -1});
   const StateId blocked[] = {2};
-  CHECK(g.distances_to(1, blocked) == std::vector<int>{1, 0, -1, -1});
-  CHECK_THROWS_AS(g.add(0, 4), std::out_of_range);
+  CHECK(hops_to(backward, 1, blocked) == std::vector<int>{1, 0, -1, -1});
+  CHECK(hops_to(backward, 3) == std::vector<int>{-1, -1, -1, 0});
+  TransitionCounts empty(3);  // the target is at distance 0 even when never visited
+  CHECK(hops_to(reversed(compact_graph(empty, GraphKind::directed)), 2) == std::vector<int>{-1, -1, 0});
+  CHECK_THROWS_AS(hops_to(backward, 4), std::out_of_range);
 }
 
 TEST_CASE("the model graph of the corridor links neighbours and nothing leaves the goal") {
   const GridWorld env = deterministic_corridor();
-  const TransitionGraph g = TransitionGraph::from_model(env);
-  CHECK(g.successors(0) == std::vector<StateId>{1});
-  CHECK(g.successors(2) == std::vector<StateId>{1, 3});
-  CHECK(g.successors(4).empty());
-  CHECK(g.predecessors(4) == std::vector<StateId>{3});
+  const TransitionCounts g = model_transition_counts(env);
+  const auto targets = [&](StateId s) {
+    std::vector<StateId> out;
+    for (const auto& arc : g.arcs(s)) out.push_back(arc.to);
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  CHECK(targets(0) == std::vector<StateId>{1});
+  CHECK(targets(2) == std::vector<StateId>{1, 3});
+  CHECK(targets(4).empty());
+  CHECK(g.count(3, 4) > 0.0);
 }
 
 TEST_CASE("region initiation sets stop at the other subgoals and at the goal") {
   // 0 S, 1, 2 D, 3, 4 D, 5, 6 G
   const GridWorld env(doorway_corridor_map());
-  const TransitionGraph g = TransitionGraph::from_model(env);
+  const TransitionCounts g = model_transition_counts(env);
   const BuiltOptions built = build_options({4, 2}, g, 6, 4);
   REQUIRE(built.options.num_extended() == 2);
   CHECK(built.built == SubgoalList{2, 4});
@@ -66,7 +69,7 @@ TEST_CASE("region initiation sets stop at the other subgoals and at the goal") {
 
 TEST_CASE("nearest initiation sets take the k closest states, ties to the lower id") {
   const GridWorld env(doorway_corridor_map());
-  const TransitionGraph g = TransitionGraph::from_model(env);
+  const TransitionCounts g = model_transition_counts(env);
   OptionBuildConfig config;
   config.initiation = InitiationKind::nearest;
   config.nearest_k = 2;
@@ -81,7 +84,7 @@ TEST_CASE("nearest initiation sets take the k closest states, ties to the lower 
 
 TEST_CASE("no option is built for the task's goal or for a subgoal nobody reaches") {
   const GridWorld env(doorway_corridor_map());
-  TransitionGraph observed(env.num_states());
+  TransitionCounts observed(env.num_states());
   observed.add(0, 1);
   observed.add(1, 2);
   const BuiltOptions built = build_options({6, 2, 5, 2}, observed, 6, 4);
@@ -98,7 +101,7 @@ TEST_CASE("with the four-rooms hallways, region options are Sutton, Precup and S
   const GridMap& map = env.map();
   const SubgoalList hallways = oracle_subgoals(env);
   REQUIRE(hallways == SubgoalList{id(map, 3, 6), id(map, 6, 2), id(map, 7, 9), id(map, 10, 6)});
-  const BuiltOptions built = build_options(hallways, TransitionGraph::from_model(env), map.goal(), 4);
+  const BuiltOptions built = build_options(hallways, model_transition_counts(env), map.goal(), 4);
   REQUIRE(built.options.num_extended() == 4);
   // The option to the top hallway (3,6): the top-left room (rows 1-5, cols 1-5), the top-right
   // room (rows 1-6, cols 7-11), and the other hallways of those rooms, (6,2) and (7,9).
@@ -144,10 +147,9 @@ TEST_CASE("the experience recorder sees what the detection run's learner saw") {
   long long steps = 0;
   for (const auto& record : history) steps += record.summary.steps;
   CHECK(static_cast<long long>(recorder.transitions().size()) == steps);
-  CHECK(recorder.subgoals().empty());
   CHECK(recorder.transitions().front().state == map->start());
-  for (const Transition& t : recorder.transitions()) CHECK(recorder.graph().visited(t.next_state));
-  recorder.reset();
-  CHECK(recorder.transitions().empty());
-  CHECK(recorder.graph().num_edges() == 0);
+  for (const Transition& t : recorder.transitions()) CHECK(recorder.counts().visited(t.next_state));
+  double total = 0.0;
+  for (StateId s = 0; s < map->num_states(); ++s) total += recorder.counts().out_total(s);
+  CHECK(total == static_cast<double>(steps));
 }

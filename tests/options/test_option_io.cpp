@@ -20,7 +20,7 @@ namespace {
 
 /// The four-rooms hallway options with planned policies.
 OptionSet hallway_options(const GridWorld& env) {
-  BuiltOptions built = build_options(oracle_subgoals(env), TransitionGraph::from_model(env), env.map().goal(), 4);
+  BuiltOptions built = build_options(oracle_subgoals(env), model_transition_counts(env), env.map().goal(), 4);
   plan_option_policies(env, built.options);
   return built.options;
 }

@@ -72,7 +72,7 @@ TEST_CASE("planning on the slip-free corridor gives 'right' with value gamma^(d-
 TEST_CASE("planned doorway options on two-rooms agree with the value of their own policy") {
   const GridWorld env(load_benchmark_room("two-rooms"));
   const SubgoalList doorway = oracle_subgoals(env);
-  BuiltOptions built = build_options(doorway, TransitionGraph::from_model(env), env.map().goal(), 4);
+  BuiltOptions built = build_options(doorway, model_transition_counts(env), env.map().goal(), 4);
   const auto values = plan_option_policies(env, built.options);
   // The slip-free neighbours of the doorway reach it in one step with probability
   // 1 - p + p/4 (the intended move, or the slip that draws it), so their value exceeds 0.75.
@@ -91,7 +91,7 @@ TEST_CASE("policies learned from a detection run's experience approach the plann
   const ExperienceRecorder& recorder = run.recorder;
 
   const SubgoalList doorway = oracle_subgoals(env);
-  BuiltOptions learned = build_options(doorway, recorder.graph(), map->goal(), 4);
+  BuiltOptions learned = build_options(doorway, recorder.counts(), map->goal(), 4);
   BuiltOptions planned = learned;
   learn_option_policies(learned.options, recorder.transitions());
   const Option& a = learned.options[4];

@@ -14,6 +14,15 @@ add_test(NAME packaging.find_package
 set_tests_properties(packaging.find_package PROPERTIES FIXTURES_REQUIRED subgoal_installed LABELS packaging
                      TIMEOUT 900 ENVIRONMENT CMAKE_BUILD_PARALLEL_LEVEL=2)
 
+add_test(NAME packaging.find_package_core_only
+         COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/core-consumer
+                 ${CMAKE_CURRENT_BINARY_DIR}/core-consumer-build --build-generator ${CMAKE_GENERATOR}
+                 --build-options -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 --test-command core_consumer)
+set_tests_properties(packaging.find_package_core_only PROPERTIES FIXTURES_REQUIRED subgoal_installed
+                     LABELS packaging TIMEOUT 900 ENVIRONMENT CMAKE_BUILD_PARALLEL_LEVEL=2)
+
 add_test(NAME packaging.add_subdirectory
          COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/subdirectory
                  ${CMAKE_CURRENT_BINARY_DIR}/subdirectory-build --build-generator ${CMAKE_GENERATOR}

@@ -4,7 +4,6 @@
 /// option policies, the hierarchical learners, JSON export/import and the downstream comparison.
 
 #include "subgoal/options/build.hpp"
-#include "subgoal/options/downstream.hpp"
 #include "subgoal/options/learners.hpp"
 #include "subgoal/options/option.hpp"
 #include "subgoal/options/option_io.hpp"

@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-#include "subgoal/baselines/transition_graph.hpp"
+#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
 
 namespace subgoal::baselines {

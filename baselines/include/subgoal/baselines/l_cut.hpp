@@ -23,7 +23,7 @@
 
 #include <vector>
 
-#include "subgoal/baselines/transition_graph.hpp"
+#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
 
 namespace subgoal::baselines {

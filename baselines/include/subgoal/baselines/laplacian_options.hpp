@@ -29,7 +29,7 @@
 
 #include "subgoal/baselines/detect_rule.hpp"
 #include "subgoal/baselines/spectral.hpp"
-#include "subgoal/baselines/transition_graph.hpp"
+#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
 
 namespace subgoal::baselines {

@@ -29,7 +29,7 @@
 #include <vector>
 
 #include "subgoal/baselines/detect_rule.hpp"
-#include "subgoal/baselines/transition_graph.hpp"
+#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
 
 namespace subgoal::baselines {

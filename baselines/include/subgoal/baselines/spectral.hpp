@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include "subgoal/baselines/transition_graph.hpp"
+#include "subgoal/transition_graph.hpp"
 
 namespace subgoal::baselines {
 

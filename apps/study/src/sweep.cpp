@@ -1,0 +1,147 @@
+#include "subgoal/study/sweep.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "subgoal/error.hpp"
+#include "subgoal/study/parallel.hpp"
+
+namespace subgoal {
+
+void SweepConfig::validate() const {
+  if (maps.empty()) throw ConfigError("envs", "at least one environment is required");
+  if (sources.empty()) throw ConfigError("sources", "at least one source is required");
+  if (slips.empty()) throw ConfigError("slips", "at least one slip level is required");
+  for (double p : slips) require_in_range("slip", p, 0.0, 1.0);
+  if (runs < 1 || runs > 1'000'000) throw ConfigError("runs", fmt::format("{} is outside [1, 1000000]", runs));
+  study::validate_threads(threads);
+  run.validate();
+  for (int c : checkpoints)
+    if (c < 1 || c > run.episodes)
+      throw ConfigError("checkpoints", fmt::format("{} is outside [1, {}] (the number of episodes)", c, run.episodes));
+}
+
+namespace {
+
+RunResult execute_run(const SweepConfig& config, const SourceRegistry& registry, int map_index, int slip_index,
+                      int run) {
+  RunResult result;
+  result.map_index = map_index;
+  result.slip_index = slip_index;
+  result.run = run;
+  result.seed = config.seed + static_cast<std::uint64_t>(run);
+  GridWorldConfig world;
+  world.slip = config.slips[static_cast<std::size_t>(slip_index)];
+  world.start = config.start;
+  const GridWorld env(config.maps[static_cast<std::size_t>(map_index)], world);
+  const NamedDetectionRun detection =
+      run_named_detection(env, registry, config.sources, config.source_params, config.run, result.seed);
+  result.history.assign(detection.sources.size(), {});
+  for (const EpisodeRecord& r : detection.episodes) {
+    result.episodes.push_back(r.summary);
+    result.epsilons.push_back(r.epsilon);
+    for (std::size_t k = 0; k < detection.sources.size(); ++k) result.history[k].push_back(r.sources[k]);
+  }
+  for (const auto& src : detection.sources) {
+    const auto scores = src->scores();
+    result.final_scores.emplace_back(scores.begin(), scores.end());
+    result.diagnostics.push_back(src->diagnostics());
+  }
+  return result;
+}
+
+std::vector<Cell> cells_of(const GridMap& map, const SubgoalList& list) {
+  std::vector<Cell> cells;
+  cells.reserve(list.size());
+  for (StateId s : list) cells.push_back(map.cell(s));
+  return cells;
+}
+
+}  // namespace
+
+SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress) {
+  config.validate();
+  // Create each source once up front so bad names or parameters fail before any work starts.
+  check_source_selection(registry, config.maps, config.sources, config.source_params, config.seed);
+  const int num_maps = static_cast<int>(config.maps.size());
+  const int num_slips = static_cast<int>(config.slips.size());
+  const int total = num_maps * num_slips * config.runs;
+  SweepResult out;
+  out.runs.resize(static_cast<std::size_t>(total));
+  study::ProgressReporter reporter(total, progress);
+  study::for_each_run(static_cast<std::size_t>(total), config.threads, [&](std::size_t task) {
+    const int t = static_cast<int>(task);
+    const int run = t % config.runs;
+    const int slip_index = (t / config.runs) % num_slips;
+    const int map_index = t / (config.runs * num_slips);
+    out.runs[task] = execute_run(config, registry, map_index, slip_index, run);
+    reporter.add(1);
+  });
+
+  // Metrics, in a fixed order.
+  for (const auto& map : config.maps) {
+    GridWorldConfig world;
+    world.slip = 0.0;
+    out.truths.push_back(GroundTruth::from(GridWorld(map, world)));
+  }
+  std::vector<int> checkpoints = config.checkpoints;
+  if (checkpoints.empty()) checkpoints.push_back(config.run.episodes);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int m = 0; m < num_maps; ++m) {
+    const GridMap& map = *config.maps[static_cast<std::size_t>(m)];
+    const GroundTruth& truth = out.truths[static_cast<std::size_t>(m)];
+    for (int p = 0; p < num_slips; ++p) {
+      for (int k = 0; k < static_cast<int>(config.sources.size()); ++k) {
+        for (int checkpoint : checkpoints) {
+          MetricRow row;
+          row.map_index = m;
+          row.slip_index = p;
+          row.source_index = k;
+          row.checkpoint = checkpoint;
+          std::vector<double> precision[2], recall[2], f1[2], path[2], detected, latency, change, hit;
+          int latency_count = 0;
+          for (int r = 0; r < config.runs; ++r) {
+            const RunResult& run = out.runs[static_cast<std::size_t>((m * num_slips + p) * config.runs + r)];
+            const auto& hist = run.history[static_cast<std::size_t>(k)];
+            std::vector<std::vector<Cell>> cells;
+            std::vector<SubgoalList> lists;
+            for (int e = 0; e < checkpoint; ++e) {
+              cells.push_back(cells_of(map, hist[e].subgoals));
+              lists.push_back(hist[e].subgoals);
+            }
+            for (int tol = 0; tol < 2; ++tol) {
+              const DetectionScore s = score_detection(cells.back(), truth, tol);
+              precision[tol].push_back(s.precision);
+              recall[tol].push_back(s.recall);
+              f1[tol].push_back(s.f1);
+              path[tol].push_back(s.path_recall);
+            }
+            detected.push_back(static_cast<double>(cells.back().size()));
+            const auto lat = detection_latency(cells, truth, 1);
+            latency.push_back(lat ? *lat + 1.0 : nan);
+            latency_count += lat.has_value();
+            change.push_back(subgoal_change_rate(lists));
+            hit.push_back(hits_any_doorway(cells.back(), truth, 1) ? 1.0 : 0.0);
+          }
+          for (int tol = 0; tol < 2; ++tol) {
+            row.precision[tol] = mean_interval(precision[tol]);
+            row.recall[tol] = mean_interval(recall[tol]);
+            row.f1[tol] = mean_interval(f1[tol]);
+            row.path_recall[tol] = mean_interval(path[tol]);
+          }
+          row.detected = mean_interval(detected);
+          row.latency = mean_interval(latency);
+          row.latency_defined = static_cast<double>(latency_count) / config.runs;
+          row.change_rate = mean_interval(change);
+          row.hit = mean_interval(hit);
+          out.metrics.push_back(row);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace subgoal

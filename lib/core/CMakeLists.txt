@@ -1,0 +1,30 @@
+# subgoal::core - vocabulary types, grid environments, SARSA, the episode loop, the observed
+# transition graph, the SubgoalSource interface and registry, the free-energy source, the shared
+# post-processing and the detector metrics. It depends on fmt alone, so a consumer that only needs
+# a grid world and a detector finds only fmt.
+find_package(fmt REQUIRED)
+
+add_library(subgoal_core STATIC
+  src/error.cpp
+  src/io.cpp
+  src/params.cpp
+  src/grid_map.cpp
+  src/grid_world.cpp
+  src/benchmark_rooms.cpp
+  src/sarsa.cpp
+  src/transition_graph.cpp
+  src/postprocess.cpp
+  src/metrics.cpp
+  src/source.cpp
+  src/thompson.cpp
+  src/free_energy.cpp
+  src/experiment.cpp
+)
+add_library(subgoal::core ALIAS subgoal_core)
+set_target_properties(subgoal_core PROPERTIES OUTPUT_NAME subgoal_core EXPORT_NAME core
+                      POSITION_INDEPENDENT_CODE ON)
+target_include_directories(subgoal_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(subgoal_core PUBLIC cxx_std_20)
+target_link_libraries(subgoal_core PRIVATE fmt::fmt $<BUILD_INTERFACE:subgoal_warnings>)

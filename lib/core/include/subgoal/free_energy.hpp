@@ -1,0 +1,139 @@
+#pragma once
+/// \file free_energy.hpp
+/// The free-energy subgoal detector of the paper (Mesbah et al.), exactly as DESIGN.md
+/// "The free-energy detector, precisely" states it.
+
+#include <array>
+#include <vector>
+
+#include "subgoal/source.hpp"
+
+namespace subgoal {
+
+/// Detector parameters (defaults: the paper's alpha and beta; nu and L as DESIGN.md chooses).
+struct FreeEnergyConfig {
+  double alpha = 4.0;            ///< eq. 6-7 inverse temperature of the KL to pi_B, > 0
+  double beta = 7.0;             ///< eq. 6-8 weight of the KL to the main space, > 0
+  double nu = 0.05;              ///< eq. 11 confidence level, in (0, 3)
+  double aggregation_radius = 2; ///< L: phi(s) = free cells at Euclidean distance < L, > 0
+  double tie_tolerance = 1e-9;   ///< eq. 29: Main wins when F_Main <= F_Agg + tolerance, >= 0
+  PostprocessConfig postprocess{};
+  void validate() const;
+  /// Reads alpha, beta, nu, L, tie-tolerance and the post-processing keys; rejects unknown keys.
+  static FreeEnergyConfig from_params(const ParamMap& params);
+};
+
+/// The two state spaces of the paper.
+enum class Space : int { main = 0, aggregation = 1 };
+
+/// Maximum number of actions the detector supports.
+inline constexpr int max_actions = 8;
+
+/// The belief statistics of one state-action pair: n updates, sum S1 and sum of squares S2 of the
+/// values Q(s,a) took right after each update (the paper's Q~_t), and Q itself.
+struct ActionStats {
+  double n = 0.0;
+  double s1 = 0.0;
+  double s2 = 0.0;
+  double q = 0.0;
+};
+
+/// Everything computed for one state in one space (kept for tests and the golden replay).
+struct SpaceEvaluation {
+  int num_actions = 0;
+  std::array<double, max_actions> q{};
+  std::array<double, max_actions> n{};
+  std::array<double, max_actions> mu{};
+  std::array<double, max_actions> pi_ts{};
+  std::array<double, max_actions> log_pi_ts{};  ///< U(a, s, m) = ln pi_TS (eq. 3)
+  std::array<double, max_actions> pi_b{};
+  std::array<double, max_actions> pi_star{};
+  double free_energy = 0.0;
+};
+
+/// Evaluation of both spaces and the choice m* (eq. 29).
+struct StateEvaluation {
+  SpaceEvaluation main;
+  SpaceEvaluation aggregation;
+  Space best = Space::main;
+};
+
+/// Epsilon-greedy probabilities over q (ties among maxima share the greedy mass): pi_B.
+void epsilon_greedy_probabilities(std::span<const double> q, double epsilon, std::span<double> out) noexcept;
+
+/// The policy part of a space's evaluation (eqs. 3, 6, 7, 8): given `out.num_actions`, `out.q`,
+/// `out.pi_ts` and `out.log_pi_ts`, computes pi_B, pi* and F. `main` is the main space's evaluation
+/// at the same state (nullptr when `out` is the main space). Any source of pi_TS can use it (the
+/// tabular intervals, or Monte-Carlo dropout in continuous spaces).
+void evaluate_free_energy(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
+                          SpaceEvaluation& out) noexcept;
+
+/// Evaluates one space from its statistics: interval widths (eqs. 12-13), exact pi_TS (eq. 10),
+/// then `evaluate_free_energy`. For the main space pass `main = nullptr`.
+void evaluate_space(std::span<const ActionStats> stats, const SpaceEvaluation* main, double epsilon,
+                    const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept;
+
+/// Aggregation-space statistics of a neighbourhood (eq. 28): sums of n, S1, S2 and the n-weighted
+/// mean of Q (plain mean where the summed n is 0).
+void aggregate_stats(std::span<const ActionStats* const> neighbours, int num_actions,
+                     std::span<ActionStats> out) noexcept;
+
+/// The free-energy source. Scores are the model-change counts MC(s) (eq. 14); subgoals come from
+/// Otsu + NMS over them (Algorithm 1).
+class FreeEnergySource final : public SubgoalSource {
+ public:
+  FreeEnergySource(const SourceContext& context, FreeEnergyConfig config = {});
+
+  const FreeEnergyConfig& config() const noexcept { return config_; }
+  /// The statistics of (s, a) in the main space.
+  const ActionStats& stats(StateId s, ActionId a) const noexcept {
+    return stats_[static_cast<std::size_t>(s * num_actions_ + a)];
+  }
+  /// Model-change counts per state.
+  const std::vector<double>& model_changes() const noexcept { return model_changes_; }
+  /// m*(s) as last evaluated (Space::main for states never evaluated).
+  Space last_choice(StateId s) const noexcept { return static_cast<Space>(last_choice_[s]); }
+  /// phi(s): the aggregation neighbourhood of s (sorted state ids, s included).
+  std::span<const StateId> neighbourhood(StateId s) const noexcept;
+
+  /// Evaluates both spaces at s with the current tables and epsilon. O(|phi(s)| |A| + |A|^3).
+  /// Not thread-safe (it fills an internal cache): a source belongs to one run.
+  StateEvaluation evaluate(StateId s, double epsilon) const noexcept;
+  /// Samples an action from pi*(.|s, m*(s)) (the acting mode of the paper's Figure 1):
+  /// one `uniform()` draw, inverse CDF in action order.
+  ActionId sample_action(StateId s, const QTableView& learner, Rng& rng) const;
+
+ private:
+  void do_begin_episode(StateId start, const QTableView& learner) override;
+  void do_observe(const Transition& t, const QTableView& learner) override;
+  std::span<const double> do_scores() const override { return model_changes_; }
+  std::vector<NamedMap> do_diagnostics() const override;
+  Sarsa::Behaviour do_behaviour_policy() const override {
+    return [this](StateId s, const QTableView& learner, Rng& rng) { return sample_action(s, learner, rng); };
+  }
+  void do_reset() override;
+  Space choose(StateId s, double epsilon) const noexcept;
+  void refresh_main_widths();
+  const SpaceEvaluation& main_evaluation(StateId s, double epsilon) const noexcept;
+  void aggregation_evaluation(StateId s, const SpaceEvaluation& main, double epsilon,
+                              SpaceEvaluation& out) const noexcept;
+
+  FreeEnergyConfig config_;
+  int num_actions_;
+  std::vector<ActionStats> stats_;           // num_states * num_actions
+  std::vector<StateId> neighbour_ids_;       // CSR of phi(s)
+  std::vector<int> neighbour_offsets_;       // num_states + 1
+  std::vector<double> model_changes_;        // MC(s)
+  std::vector<unsigned char> last_choice_;   // m*(s) when last evaluated
+  std::vector<int> evaluations_;             // how often m*(s) was evaluated
+  // The main space at s depends only on the statistics of s and on epsilon. Its q, n and mu are
+  // kept current (one action's width is recomputed per update); the rest is cached for the epsilon
+  // it was computed with (NaN: stale, recomputed when s is next evaluated).
+  mutable std::vector<SpaceEvaluation> main_cache_;
+  mutable std::vector<double> main_cache_epsilon_;
+  mutable SpaceEvaluation scratch_;                 // the aggregation space of the last choose()
+  Space current_ = Space::main;              // m* of the agent's current state
+  bool synced_ = false;                      // Q mirrored from the learner since the last reset
+};
+
+}  // namespace subgoal

@@ -1,0 +1,140 @@
+#pragma once
+/// \file source.hpp
+/// `SubgoalSource`: the plug-in interface every detector implements, and the registry that
+/// creates sources by name at run time.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "subgoal/grid_map.hpp"
+#include "subgoal/params.hpp"
+#include "subgoal/postprocess.hpp"
+#include "subgoal/sarsa.hpp"
+#include "subgoal/types.hpp"
+
+namespace subgoal {
+
+/// What a source knows about the environment it watches: its geometry, a seed for sources that
+/// draw random numbers, and the map's ground truth. Only sources registered with
+/// `SourceInfo::reads_ground_truth` (the oracle) may read the ground truth; every other source must
+/// compute the same scores on a map without it (the conformance suite checks this).
+struct SourceContext {
+  std::shared_ptr<const GridMap> map;
+  int num_actions = 4;
+  std::uint64_t seed = 0;
+  int num_states() const noexcept { return map->num_states(); }
+};
+
+/// A per-state map a source exposes besides its score (e.g. the free-energy choice m*).
+struct NamedMap {
+  std::string name;
+  std::vector<double> values;
+};
+
+/// A subgoal detector. It observes the experience stream the episode loop produces (and a read-only
+/// view of the learner), keeps a per-state score map, and after every episode turns the scores into
+/// subgoals (by default Otsu + NMS, shared by all sources).
+///
+/// The public functions check their preconditions and forward to the private `do_*` hooks.
+class SubgoalSource {
+ public:
+  SubgoalSource(const SourceContext& context, PostprocessConfig postprocess);
+  virtual ~SubgoalSource();
+  SubgoalSource(const SubgoalSource&) = delete;
+  SubgoalSource& operator=(const SubgoalSource&) = delete;
+
+  /// An episode starts in `start`. Throws std::out_of_range for an invalid id.
+  void begin_episode(StateId start, const QTableView& learner);
+  /// One step of experience; `learner` is the learner after its update for this step.
+  /// Throws std::out_of_range for invalid ids.
+  void observe(const Transition& t, const QTableView& learner);
+  /// Ends the episode and recomputes the subgoals.
+  void end_episode();
+  /// The per-state score map, size num_states(), all finite.
+  std::span<const double> scores() const { return do_scores(); }
+  /// Subgoals after the last `end_episode`, sorted by state id.
+  const SubgoalList& subgoals() const noexcept { return detection_.subgoals; }
+  /// The threshold the last post-processing used (Otsu's t), when defined.
+  std::optional<double> threshold() const noexcept { return detection_.threshold; }
+  /// Extra per-state maps for output and figures.
+  std::vector<NamedMap> diagnostics() const { return do_diagnostics(); }
+  /// Back to the freshly constructed state (as if no experience had been observed).
+  void reset();
+  /// The policy the agent can act by when this source drives behaviour (the paper's Figure 1:
+  /// sampling from pi*(.|s, m*(s))), or an empty function for sources that offer none.
+  Sarsa::Behaviour behaviour_policy() const { return do_behaviour_policy(); }
+
+  int num_states() const noexcept { return context_.num_states(); }
+  const SourceContext& context() const noexcept { return context_; }
+  const GridMap& map() const noexcept { return *context_.map; }
+  const PostprocessConfig& postprocess() const noexcept { return postprocess_; }
+
+  // Loop-observer adapters, so a source can be passed straight to run_episode.
+  template <class Learner>
+  void on_episode_begin(StateId s, const Learner& learner) { begin_episode(s, learner.view()); }
+  template <class Learner>
+  void on_step(const Transition& t, const Learner& learner) { observe(t, learner.view()); }
+  template <class Summary, class Learner>
+  void on_episode_end(const Summary&, const Learner&) { end_episode(); }
+
+ protected:
+  /// The shared post-processing applied to a score map, for sources overriding `do_detect`.
+  Detection default_detection(std::span<const double> scores) const;
+
+ private:
+  virtual void do_begin_episode(StateId /*start*/, const QTableView& /*learner*/) {}
+  virtual void do_observe(const Transition& t, const QTableView& learner) = 0;
+  virtual void do_end_episode() {}
+  virtual std::span<const double> do_scores() const = 0;
+  /// Subgoals from the current scores; the default is Otsu + NMS over `scores()`.
+  virtual Detection do_detect() const { return default_detection(scores()); }
+  virtual std::vector<NamedMap> do_diagnostics() const { return {}; }
+  virtual Sarsa::Behaviour do_behaviour_policy() const { return {}; }
+  virtual void do_reset() = 0;
+
+  SourceContext context_;
+  PostprocessConfig postprocess_;
+  Detection detection_;
+};
+
+/// Creates a source for an environment from its parameters. Throws ConfigError on bad parameters.
+using SourceFactory =
+    std::function<std::unique_ptr<SubgoalSource>(const SourceContext&, const ParamMap&)>;
+
+/// One row of the registry table.
+struct SourceInfo {
+  std::string name;     ///< e.g. "free-energy"
+  std::string summary;  ///< one line for `subgoal list`
+  SourceFactory factory;
+  /// The source reads the map's ground truth (oracle-type sources only).
+  bool reads_ground_truth = false;
+};
+
+/// Name -> factory table of sources. The CLI fills it with the core and the baseline sources.
+class SourceRegistry {
+ public:
+  /// Adds a source; throws Error when the name is taken.
+  void add(SourceInfo info);
+  /// Throws ConfigError("source", ...) listing the known names when `name` is unknown.
+  const SourceInfo& find(std::string_view name) const;
+  bool contains(std::string_view name) const noexcept;
+  std::unique_ptr<SubgoalSource> create(std::string_view name, const SourceContext& context,
+                                        const ParamMap& params = {}) const;
+  const std::vector<SourceInfo>& entries() const noexcept { return entries_; }
+
+ private:
+  std::vector<SourceInfo> entries_;
+};
+
+/// Reads the shared post-processing keys (`nms-radius`, `nms`, `otsu`) from a parameter reader.
+PostprocessConfig read_postprocess(class ParamReader& reader);
+
+/// Registers the sources that live in the core library ("free-energy").
+void register_core_sources(SourceRegistry& registry);
+
+}  // namespace subgoal

@@ -1,0 +1,119 @@
+#include "subgoal/experiment.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "subgoal/error.hpp"
+
+namespace subgoal {
+
+void DetectionRunConfig::validate() const {
+  if (episodes < 1 || episodes > 10'000'000) throw ConfigError("episodes", fmt::format("{} is outside [1, 10000000]", episodes));
+  if (max_steps < 0 || max_steps > 100'000'000) throw ConfigError("max-steps", fmt::format("{} is outside [0, 100000000] (0 = the map's cap)", max_steps));
+  sarsa.validate();
+}
+
+int default_episode_cap(const GridMap& map) { return map.episode_cap() > 0 ? map.episode_cap() : 100; }
+
+namespace {
+/// Adapts the sources and plain observers to the loop's observer hooks.
+struct Fanout {
+  std::span<SubgoalSource* const> sources;
+  std::span<TransitionObserver* const> observers;
+  void on_episode_begin(StateId s, const Sarsa& learner) {
+    const QTableView view = learner.view();
+    for (SubgoalSource* src : sources) src->begin_episode(s, view);
+    for (TransitionObserver* o : observers) o->on_episode_begin(s);
+  }
+  void on_step(const Transition& t, const Sarsa& learner) {
+    const QTableView view = learner.view();
+    for (SubgoalSource* src : sources) src->observe(t, view);
+    for (TransitionObserver* o : observers) o->on_step(t);
+  }
+  void on_episode_end(const EpisodeSummary&, const Sarsa&) {
+    for (SubgoalSource* src : sources) src->end_episode();
+    for (TransitionObserver* o : observers) o->on_episode_end();
+  }
+};
+
+/// Restores the learner's own behaviour when a run ends, also by an exception.
+struct BehaviourScope {
+  Sarsa& learner;
+  bool active;
+  BehaviourScope(Sarsa& l, Sarsa::Behaviour behaviour) : learner(l), active(static_cast<bool>(behaviour)) {
+    if (active) learner.set_behaviour(std::move(behaviour));
+  }
+  ~BehaviourScope() {
+    if (active) learner.set_behaviour({});
+  }
+  BehaviourScope(const BehaviourScope&) = delete;
+  BehaviourScope& operator=(const BehaviourScope&) = delete;
+};
+
+const ParamMap& params_of(const SourceParams& params, const std::string& name) {
+  static const ParamMap none;
+  const auto it = params.find(name);
+  return it == params.end() ? none : it->second;
+}
+}  // namespace
+
+Sarsa::Behaviour acting_behaviour(ActingMode acting, std::span<SubgoalSource* const> sources) {
+  if (acting == ActingMode::epsilon_greedy) return {};
+  for (SubgoalSource* src : sources)
+    if (Sarsa::Behaviour policy = src->behaviour_policy()) return policy;
+  throw ConfigError("acting", "acting mode 'free-energy' needs the free-energy source in the run");
+}
+
+std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner, std::span<SubgoalSource* const> sources,
+                                         const DetectionRunConfig& config, Rng& rng, const DetectionHooks& hooks) {
+  config.validate();
+  if (learner.num_states() != env.num_states() || learner.num_actions() != env.num_actions())
+    throw Error("run_detection: the learner's table does not match the environment");
+  for (SubgoalSource* src : sources)
+    if (src->num_states() != env.num_states()) throw Error("run_detection: a source watches another environment");
+  const BehaviourScope behaviour(learner, hooks.behaviour ? hooks.behaviour : acting_behaviour(config.acting, sources));
+  const int cap = config.max_steps > 0 ? config.max_steps : default_episode_cap(env.map());
+  std::vector<EpisodeRecord> history;
+  history.reserve(static_cast<std::size_t>(config.episodes));
+  Fanout fanout{sources, hooks.observers};
+  for (int e = 0; e < config.episodes; ++e) {
+    EpisodeRecord record;
+    record.epsilon = learner.config().schedule.epsilon(learner.episode());
+    record.summary = run_episode(env, learner, rng, cap, fanout);
+    record.sources.reserve(sources.size());
+    for (SubgoalSource* src : sources) record.sources.push_back({src->subgoals(), src->threshold()});
+    history.push_back(std::move(record));
+    if (hooks.progress) hooks.progress(e + 1, config.episodes);
+  }
+  return history;
+}
+
+void check_source_selection(const SourceRegistry& registry, std::span<const std::shared_ptr<const GridMap>> maps,
+                            std::span<const std::string> names, const SourceParams& params, std::uint64_t seed) {
+  for (const auto& map : maps) {
+    const SourceContext probe{map, map->num_actions(), seed};
+    for (const std::string& name : names) (void)registry.create(name, probe, params_of(params, name));
+  }
+  for (const auto& [name, values] : params)
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      throw ConfigError("param", fmt::format("parameters given for '{}', which is not among the sources", name));
+}
+
+NamedDetectionRun run_named_detection(const GridWorld& env, const SourceRegistry& registry,
+                                      std::span<const std::string> names, const SourceParams& params,
+                                      const DetectionRunConfig& config, std::uint64_t seed,
+                                      std::span<TransitionObserver* const> observers) {
+  NamedDetectionRun run{{}, Sarsa(env.num_states(), env.num_actions(), config.sarsa), {}};
+  const SourceContext context{env.map_ptr(), env.num_actions(), seed};
+  std::vector<SubgoalSource*> pointers;
+  for (const std::string& name : names) {
+    run.sources.push_back(registry.create(name, context, params_of(params, name)));
+    pointers.push_back(run.sources.back().get());
+  }
+  Rng rng(seed);
+  run.episodes = run_detection(env, run.learner, pointers, config, rng, {{}, observers, {}});
+  return run;
+}
+
+}  // namespace subgoal
