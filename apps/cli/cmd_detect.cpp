@@ -14,6 +14,7 @@
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/logged_experience.hpp"
+#include "subgoal/study/replay.hpp"
 
 namespace subgoal::cli {
 namespace {

@@ -4,6 +4,8 @@
 
 #include "bind_common.hpp"
 #include "grid_env.hpp"
+#include <algorithm>
+
 #include "subgoal/options/build.hpp"
 #include "subgoal/options/learners.hpp"
 #include "subgoal/options/option.hpp"
@@ -72,31 +74,51 @@ OptionPolicyConfig policy_config(double discount, double learning_rate, int repl
 }  // namespace
 
 void bind_options(py::module_& m) {
-  py::class_<TransitionGraph>(m, "TransitionGraph",
-                              "The observed transition graph: an edge s -> s' for every distinct transition with s' != s.")
-      .def(py::init<int>(), py::arg("num_states"))
-      .def_static("from_model", [](const GridEnv& env) { return TransitionGraph::from_model(env.world()); },
-                  py::arg("env"), "Every transition the GridEnv's model allows.")
-      .def("add", [](TransitionGraph& g, long long s, long long s2) {
-             g.add(checked_state(s, g.num_states(), "state"), checked_state(s2, g.num_states(), "next_state"));
-           }, py::arg("state"), py::arg("next_state"))
-      .def("add_batch", [](TransitionGraph& g, const py::handle& state, const py::handle& next_state) {
-             const auto s = int_column(state, "state"), s2 = int_column(next_state, "next_state");
-             if (s.size() != s2.size()) throw py::value_error("state and next_state must have the same length");
-             for (py::ssize_t i = 0; i < s.size(); ++i) {
-               checked_state(s.data()[i], g.num_states(), "state");
-               checked_state(s2.data()[i], g.num_states(), "next_state");
-             }
-             for (py::ssize_t i = 0; i < s.size(); ++i)
-               g.add(Transition{static_cast<StateId>(s.data()[i]), 0, 0.0, static_cast<StateId>(s2.data()[i]), false, false});
-           }, py::arg("state"), py::arg("next_state"), "Adds every (state[i], next_state[i]) transition.")
-      .def_property_readonly("num_states", &TransitionGraph::num_states)
-      .def_property_readonly("num_edges", &TransitionGraph::num_edges)
-      .def("successors", [](const TransitionGraph& g, long long s) {
-             return to_numpy(g.successors(checked_state(s, g.num_states(), "state")));
-           }, py::arg("state"))
-      .def("visited", [](const TransitionGraph& g, long long s) { return g.visited(checked_state(s, g.num_states(), "state")); },
-           py::arg("state"));
+  // The library's one observed-transition graph (C++ TransitionCounts), named for what Python users build.
+  py::class_<TransitionCounts>(m, "TransitionGraph",
+                               "The observed transition graph: an arc s -> s' for every distinct transition with s' != s "
+                               "(with its count); self-transitions are counted apart.")
+      .def(py::init([](int num_states) {
+             if (num_states < 1) throw py::value_error("num_states must be at least 1");
+             return TransitionCounts(num_states);
+           }),
+           py::arg("num_states"))
+      .def_static(
+          "from_model", [](const GridEnv& env) { return model_transition_counts(env.world()); }, py::arg("env"),
+          "Every transition the GridEnv's model allows.")
+      .def(
+          "add",
+          [](TransitionCounts& g, long long s, long long s2) {
+            g.add(checked_state(s, g.num_states(), "state"), checked_state(s2, g.num_states(), "next_state"));
+          },
+          py::arg("state"), py::arg("next_state"))
+      .def(
+          "add_batch",
+          [](TransitionCounts& g, const py::handle& state, const py::handle& next_state) {
+            const auto s = int_column(state, "state"), s2 = int_column(next_state, "next_state");
+            if (s.size() != s2.size()) throw py::value_error("state and next_state must have the same length");
+            for (py::ssize_t i = 0; i < s.size(); ++i) {
+              checked_state(s.data()[i], g.num_states(), "state");
+              checked_state(s2.data()[i], g.num_states(), "next_state");
+            }
+            for (py::ssize_t i = 0; i < s.size(); ++i)
+              g.add(static_cast<StateId>(s.data()[i]), static_cast<StateId>(s2.data()[i]));
+          },
+          py::arg("state"), py::arg("next_state"), "Adds every (state[i], next_state[i]) transition.")
+      .def_property_readonly("num_states", &TransitionCounts::num_states)
+      .def_property_readonly("num_edges", &TransitionCounts::num_arcs)
+      .def(
+          "successors",
+          [](const TransitionCounts& g, long long s) {
+            std::vector<StateId> out;
+            for (const auto& arc : g.arcs(checked_state(s, g.num_states(), "state"))) out.push_back(arc.to);
+            std::sort(out.begin(), out.end());
+            return to_numpy(out);
+          },
+          py::arg("state"), "The states observed after `state` (other than itself), ascending.")
+      .def(
+          "visited", [](const TransitionCounts& g, long long s) { return g.visited(checked_state(s, g.num_states(), "state")); },
+          py::arg("state"));
 
   py::class_<Option>(m, "Option", R"doc(An option (Sutton, Precup & Singh 1999): initiation set, policy pi(a|s), termination beta(s).
 As arrays: initiation_set, initiation_mask, termination_probabilities, policy_table.
@@ -180,7 +202,7 @@ As callables: can_start(s), termination(s), policy(s), act(s, rng), terminates(s
       .def("__eq__", [](const OptionSet& a, const OptionSet& b) { return a == b; });
 
   m.def("build_options",
-        [](const py::handle& subgoals, const TransitionGraph& graph, long long goal, int num_actions,
+        [](const py::handle& subgoals, const TransitionCounts& graph, long long goal, int num_actions,
            const std::string& initiation, int nearest_k) {
           OptionBuildConfig c;
           c.initiation = parse_initiation_kind(initiation);
