@@ -101,7 +101,8 @@ std::shared_ptr<const GridMap> to_map(const py::handle& value) {
   if (py::isinstance<GridMap>(value)) return std::make_shared<const GridMap>(value.cast<const GridMap&>());
   if (py::isinstance<py::str>(value)) {
     const std::string text = value.cast<std::string>();
-    if (text.find('\n') != std::string::npos) return std::make_shared<const GridMap>(GridMap::parse(text, "<map text>"));
+    if (text.find('\n') != std::string::npos)
+      return std::make_shared<const GridMap>(GridMap::parse(text, "<map text>"));
     return std::make_shared<const GridMap>(load_benchmark_room(text));
   }
   if (py::hasattr(value, "grid_map")) return to_map(value.attr("grid_map"));
@@ -131,10 +132,14 @@ ParamMap to_params(const py::object& params) {
   for (const auto& [key, value] : params.cast<py::dict>()) {
     if (!py::isinstance<py::str>(key)) throw py::type_error("params: keys must be strings");
     std::string text;
-    if (py::isinstance<py::bool_>(value)) text = value.cast<bool>() ? "true" : "false";
-    else if (py::isinstance<py::str>(value)) text = value.cast<std::string>();
-    else if (py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value)) text = py::repr(value).cast<std::string>();
-    else throw py::type_error(fmt::format("params['{}']: expected a number, bool or string", key.cast<std::string>()));
+    if (py::isinstance<py::bool_>(value))
+      text = value.cast<bool>() ? "true" : "false";
+    else if (py::isinstance<py::str>(value))
+      text = value.cast<std::string>();
+    else if (py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value))
+      text = py::repr(value).cast<std::string>();
+    else
+      throw py::type_error(fmt::format("params['{}']: expected a number, bool or string", key.cast<std::string>()));
     out[key.cast<std::string>()] = text;
   }
   return out;

@@ -2,9 +2,9 @@
 // library's hierarchical learners, driven step by step from Python.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include "bind_common.hpp"
 #include "grid_env.hpp"
-#include <algorithm>
 
 #include "subgoal/options/build.hpp"
 #include "subgoal/options/learners.hpp"
@@ -18,9 +18,12 @@ using namespace subgoal::options;
 
 std::string_view end_name(OptionEnd end) {
   switch (end) {
-    case OptionEnd::option_terminated: return "option_terminated";
-    case OptionEnd::episode_terminated: return "episode_terminated";
-    case OptionEnd::step_limit: return "step_limit";
+    case OptionEnd::option_terminated:
+      return "option_terminated";
+    case OptionEnd::episode_terminated:
+      return "episode_terminated";
+    case OptionEnd::step_limit:
+      return "step_limit";
   }
   return "?";
 }
@@ -43,7 +46,8 @@ py::array_t<bool> initiation_mask(const Option& o) {
 std::vector<Transition> transitions_of(const py::handle& state, const py::handle& action, const py::handle& reward,
                                        const py::handle& next_state, const py::handle& terminated,
                                        const py::handle& truncated, int num_states, int num_actions) {
-  const auto s = int_column(state, "state"), a = int_column(action, "action"), s2 = int_column(next_state, "next_state");
+  const auto s = int_column(state, "state"), a = int_column(action, "action"),
+             s2 = int_column(next_state, "next_state");
   const auto r = real_column(reward, "reward");
   const auto term = flag_column(terminated, "terminated"), trunc = flag_column(truncated, "truncated");
   const py::ssize_t n = s.size();
@@ -75,9 +79,10 @@ OptionPolicyConfig policy_config(double discount, double learning_rate, int repl
 
 void bind_options(py::module_& m) {
   // The library's one observed-transition graph (C++ TransitionCounts), named for what Python users build.
-  py::class_<TransitionCounts>(m, "TransitionGraph",
-                               "The observed transition graph: an arc s -> s' for every distinct transition with s' != s "
-                               "(with its count); self-transitions are counted apart.")
+  py::class_<TransitionCounts>(
+      m, "TransitionGraph",
+      "The observed transition graph: an arc s -> s' for every distinct transition with s' != s "
+      "(with its count); self-transitions are counted apart.")
       .def(py::init([](int num_states) {
              if (num_states < 1) throw py::value_error("num_states must be at least 1");
              return TransitionCounts(num_states);
@@ -117,10 +122,12 @@ void bind_options(py::module_& m) {
           },
           py::arg("state"), "The states observed after `state` (other than itself), ascending.")
       .def(
-          "visited", [](const TransitionCounts& g, long long s) { return g.visited(checked_state(s, g.num_states(), "state")); },
+          "visited",
+          [](const TransitionCounts& g, long long s) { return g.visited(checked_state(s, g.num_states(), "state")); },
           py::arg("state"));
 
-  py::class_<Option>(m, "Option", R"doc(An option (Sutton, Precup & Singh 1999): initiation set, policy pi(a|s), termination beta(s).
+  py::class_<Option>(m, "Option",
+                     R"doc(An option (Sutton, Precup & Singh 1999): initiation set, policy pi(a|s), termination beta(s).
 As arrays: initiation_set, initiation_mask, termination_probabilities, policy_table.
 As callables: can_start(s), termination(s), policy(s), act(s, rng), terminates(s, rng).)doc")
       .def(py::init([](const std::string& name, const py::handle& initiation, const py::handle& termination,
@@ -128,11 +135,13 @@ As callables: can_start(s), termination(s), policy(s), act(s, rng), terminates(s
              const auto beta = real_column(termination, "termination");
              const auto n = static_cast<py::ssize_t>(beta.size());
              const py::array pol = py::array::ensure(policy);
-             if (!pol || pol.ndim() != 2 || pol.shape(0) != n) throw py::value_error("policy: expected shape (num_states, num_actions)");
+             if (!pol || pol.ndim() != 2 || pol.shape(0) != n)
+               throw py::value_error("policy: expected shape (num_states, num_actions)");
              const auto table = real_table(policy, "policy", n, pol.shape(1));
              const auto init = int_column(initiation, "initiation");
              std::vector<StateId> ids;
-             for (py::ssize_t i = 0; i < init.size(); ++i) ids.push_back(checked_state(init.data()[i], static_cast<int>(n), "initiation state"));
+             for (py::ssize_t i = 0; i < init.size(); ++i)
+               ids.push_back(checked_state(init.data()[i], static_cast<int>(n), "initiation state"));
              return Option(name, ids, std::vector<double>(beta.data(), beta.data() + n),
                            std::vector<double>(table.data(), table.data() + table.size()), static_cast<int>(n),
                            static_cast<int>(pol.shape(1)), subgoal);
@@ -146,117 +155,161 @@ As callables: can_start(s), termination(s), policy(s), act(s, rng), terminates(s
       .def_property_readonly("num_actions", &Option::num_actions)
       .def_property_readonly("initiation_set", [](const Option& o) { return to_numpy(o.initiation_set()); })
       .def_property_readonly("initiation_mask", &initiation_mask)
-      .def_property_readonly("termination_probabilities", [](const Option& o) { return to_numpy(o.termination_probabilities()); })
+      .def_property_readonly("termination_probabilities",
+                             [](const Option& o) { return to_numpy(o.termination_probabilities()); })
       .def_property_readonly("policy_table", &policy_table, "pi(a|s) as a (num_states, num_actions) array.")
-      .def("can_start", [](const Option& o, long long s) { return o.can_start(checked_state(s, o.num_states(), "state")); },
-           py::arg("state"))
-      .def("termination", [](const Option& o, long long s) { return o.termination(checked_state(s, o.num_states(), "state")); },
-           py::arg("state"), "beta(s).")
-      .def("policy", [](const Option& o, long long s) {
-             const auto row = o.policy_row(checked_state(s, o.num_states(), "state"));
-             return to_numpy(std::vector<double>(row.begin(), row.end()));
-           }, py::arg("state"), "pi(.|s).")
-      .def("greedy_actions", [](const Option& o, long long s) {
-             return to_numpy(o.greedy_actions(checked_state(s, o.num_states(), "state")));
-           }, py::arg("state"))
-      .def("act", [](const Option& o, long long s, Rng& rng) { return o.act(checked_state(s, o.num_states(), "state"), rng); },
-           py::arg("state"), py::arg("rng"), "Draws an action from pi(.|s).")
-      .def("terminates", [](const Option& o, long long s, Rng& rng) {
-             return o.terminates(checked_state(s, o.num_states(), "state"), rng);
-           }, py::arg("state"), py::arg("rng"), "Draws whether the option ends on arriving in s.")
-      .def("__repr__", [](const Option& o) {
-        return fmt::format("<Option {} |I|={}>", o.name(), o.initiation_set().size());
-      });
+      .def(
+          "can_start",
+          [](const Option& o, long long s) { return o.can_start(checked_state(s, o.num_states(), "state")); },
+          py::arg("state"))
+      .def(
+          "termination",
+          [](const Option& o, long long s) { return o.termination(checked_state(s, o.num_states(), "state")); },
+          py::arg("state"), "beta(s).")
+      .def(
+          "policy",
+          [](const Option& o, long long s) {
+            const auto row = o.policy_row(checked_state(s, o.num_states(), "state"));
+            return to_numpy(std::vector<double>(row.begin(), row.end()));
+          },
+          py::arg("state"), "pi(.|s).")
+      .def(
+          "greedy_actions",
+          [](const Option& o, long long s) {
+            return to_numpy(o.greedy_actions(checked_state(s, o.num_states(), "state")));
+          },
+          py::arg("state"))
+      .def(
+          "act",
+          [](const Option& o, long long s, Rng& rng) { return o.act(checked_state(s, o.num_states(), "state"), rng); },
+          py::arg("state"), py::arg("rng"), "Draws an action from pi(.|s).")
+      .def(
+          "terminates",
+          [](const Option& o, long long s, Rng& rng) {
+            return o.terminates(checked_state(s, o.num_states(), "state"), rng);
+          },
+          py::arg("state"), py::arg("rng"), "Draws whether the option ends on arriving in s.")
+      .def("__repr__",
+           [](const Option& o) { return fmt::format("<Option {} |I|={}>", o.name(), o.initiation_set().size()); });
 
   py::class_<OptionSet>(m, "OptionSet", "Primitives (ids 0..num_actions-1) then the subgoal options.")
       .def(py::init<int, int>(), py::arg("num_states"), py::arg("num_actions"))
       .def("add", &OptionSet::add, py::arg("option"), "Appends an option; returns its id.")
       .def("__len__", &OptionSet::size)
-      .def("__getitem__", [](OptionSet& set, long long o) -> Option& {
-             if (o < 0) o += set.size();
-             if (o < 0 || o >= set.size()) throw py::index_error(fmt::format("option {} outside [0, {})", o, set.size()));
-             return set[static_cast<OptionId>(o)];
-           }, py::return_value_policy::reference_internal)
+      .def(
+          "__getitem__",
+          [](OptionSet& set, long long o) -> Option& {
+            if (o < 0) o += set.size();
+            if (o < 0 || o >= set.size())
+              throw py::index_error(fmt::format("option {} outside [0, {})", o, set.size()));
+            return set[static_cast<OptionId>(o)];
+          },
+          py::return_value_policy::reference_internal)
       .def_property_readonly("num_states", &OptionSet::num_states)
       .def_property_readonly("num_actions", &OptionSet::num_actions)
       .def_property_readonly("num_extended", &OptionSet::num_extended)
-      .def("available", [](const OptionSet& set, long long s) {
-             std::vector<OptionId> out;
-             set.available(checked_state(s, set.num_states(), "state"), out);
-             return to_numpy(out);
-           }, py::arg("state"), "Ids of the options that can start in s.")
-      .def("to_json", [](const OptionSet& set, const py::object& map) { return options_to_json(set, *to_map(map)); },
-           py::arg("map"), "The exported JSON (docs/options.md).")
-      .def_static("from_json", [](const std::string& text, const py::object& map) {
-             if (map.is_none()) return options_from_json(text, "<options>");
-             const auto grid = to_map(map);
-             return options_from_json(text, "<options>", grid.get());
-           }, py::arg("text"), py::arg("map") = py::none())
-      .def("save", [](const OptionSet& set, const std::string& path, const py::object& map) { save_options(path, set, *to_map(map)); },
-           py::arg("path"), py::arg("map"))
-      .def_static("load", [](const std::string& path, const py::object& map) {
-             if (map.is_none()) return load_options(path);
-             const auto grid = to_map(map);
-             return load_options(path, grid.get());
-           }, py::arg("path"), py::arg("map") = py::none())
+      .def(
+          "available",
+          [](const OptionSet& set, long long s) {
+            std::vector<OptionId> out;
+            set.available(checked_state(s, set.num_states(), "state"), out);
+            return to_numpy(out);
+          },
+          py::arg("state"), "Ids of the options that can start in s.")
+      .def(
+          "to_json", [](const OptionSet& set, const py::object& map) { return options_to_json(set, *to_map(map)); },
+          py::arg("map"), "The exported JSON (docs/options.md).")
+      .def_static(
+          "from_json",
+          [](const std::string& text, const py::object& map) {
+            if (map.is_none()) return options_from_json(text, "<options>");
+            const auto grid = to_map(map);
+            return options_from_json(text, "<options>", grid.get());
+          },
+          py::arg("text"), py::arg("map") = py::none())
+      .def(
+          "save",
+          [](const OptionSet& set, const std::string& path, const py::object& map) {
+            save_options(path, set, *to_map(map));
+          },
+          py::arg("path"), py::arg("map"))
+      .def_static(
+          "load",
+          [](const std::string& path, const py::object& map) {
+            if (map.is_none()) return load_options(path);
+            const auto grid = to_map(map);
+            return load_options(path, grid.get());
+          },
+          py::arg("path"), py::arg("map") = py::none())
       .def("__eq__", [](const OptionSet& a, const OptionSet& b) { return a == b; });
 
-  m.def("build_options",
-        [](const py::handle& subgoals, const TransitionCounts& graph, long long goal, int num_actions,
-           const std::string& initiation, int nearest_k) {
-          OptionBuildConfig c;
-          c.initiation = parse_initiation_kind(initiation);
-          c.nearest_k = nearest_k;
-          const auto ids = int_column(subgoals, "subgoals");
-          SubgoalList list;
-          for (py::ssize_t i = 0; i < ids.size(); ++i) list.push_back(checked_state(ids.data()[i], graph.num_states(), "subgoal"));
-          BuiltOptions built = build_options(list, graph, checked_state(goal, graph.num_states(), "goal"), num_actions, c);
-          py::dict info;
-          info["built"] = to_numpy(built.built);
-          info["skipped_goal"] = to_numpy(built.skipped_goal);
-          info["skipped_empty"] = to_numpy(built.skipped_empty);
-          return py::make_tuple(std::move(built.options), info);
-        },
-        py::arg("subgoals"), py::arg("graph"), py::arg("goal"), py::arg("num_actions"), py::arg("initiation") = "region",
-        py::arg("nearest_k") = 25,
-        R"doc(One option per subgoal, initiation sets by 'region' or 'nearest' (k states) on the graph.
+  m.def(
+      "build_options",
+      [](const py::handle& subgoals, const TransitionCounts& graph, long long goal, int num_actions,
+         const std::string& initiation, int nearest_k) {
+        OptionBuildConfig c;
+        c.initiation = parse_initiation_kind(initiation);
+        c.nearest_k = nearest_k;
+        const auto ids = int_column(subgoals, "subgoals");
+        SubgoalList list;
+        for (py::ssize_t i = 0; i < ids.size(); ++i)
+          list.push_back(checked_state(ids.data()[i], graph.num_states(), "subgoal"));
+        BuiltOptions built =
+            build_options(list, graph, checked_state(goal, graph.num_states(), "goal"), num_actions, c);
+        py::dict info;
+        info["built"] = to_numpy(built.built);
+        info["skipped_goal"] = to_numpy(built.skipped_goal);
+        info["skipped_empty"] = to_numpy(built.skipped_empty);
+        return py::make_tuple(std::move(built.options), info);
+      },
+      py::arg("subgoals"), py::arg("graph"), py::arg("goal"), py::arg("num_actions"), py::arg("initiation") = "region",
+      py::arg("nearest_k") = 25,
+      R"doc(One option per subgoal, initiation sets by 'region' or 'nearest' (k states) on the graph.
 Returns (OptionSet, info) with info['built'], ['skipped_goal'], ['skipped_empty']. Policies start
 uniform: plan_option_policies or learn_option_policies set them.)doc");
 
-  m.def("oracle_subgoals", [](const GridEnv& env) { return to_numpy(oracle_subgoals(env.world())); }, py::arg("env"),
-        "The ground-truth subgoals of a GridEnv's map (one per doorway).");
+  m.def(
+      "oracle_subgoals", [](const GridEnv& env) { return to_numpy(oracle_subgoals(env.world())); }, py::arg("env"),
+      "The ground-truth subgoals of a GridEnv's map (one per doorway).");
 
   py::class_<OptionPolicyLearner>(m, "OptionPolicyValues", "Pseudo-reward Q tables of the subgoal options' policies.")
-      .def("q", [](const OptionPolicyLearner& l, int option, long long s, int a) { return l.q(option, static_cast<StateId>(s), a); },
-           py::arg("option"), py::arg("state"), py::arg("action"));
+      .def(
+          "q",
+          [](const OptionPolicyLearner& l, int option, long long s, int a) {
+            return l.q(option, static_cast<StateId>(s), a);
+          },
+          py::arg("option"), py::arg("state"), py::arg("action"));
 
-  m.def("plan_option_policies",
-        [](const GridEnv& env, OptionSet& options, double discount) {
-          plan_option_policies(env.world(), options, policy_config(discount, 0.1, 10));
-        },
-        py::arg("env"), py::arg("options"), py::arg("discount") = 0.95,
-        "Sets every subgoal option's policy by value iteration on the GridEnv's model (in place).");
-  m.def("learn_option_policies",
-        [](OptionSet& options, const py::handle& state, const py::handle& action, const py::handle& reward,
-           const py::handle& next_state, const py::handle& terminated, const py::handle& truncated, double discount,
-           double learning_rate, int replay_passes) {
-          const auto log = transitions_of(state, action, reward, next_state, terminated, truncated, options.num_states(),
-                                          options.num_actions());
-          return learn_option_policies(options, log, policy_config(discount, learning_rate, replay_passes));
-        },
-        py::arg("options"), py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"),
-        py::arg("terminated"), py::arg("truncated"), py::arg("discount") = 0.95, py::arg("learning_rate") = 0.1,
-        py::arg("replay_passes") = 10,
-        "Learns the subgoal options' policies by pseudo-reward Q-learning over logged transitions (in place).");
+  m.def(
+      "plan_option_policies",
+      [](const GridEnv& env, OptionSet& options, double discount) {
+        plan_option_policies(env.world(), options, policy_config(discount, 0.1, 10));
+      },
+      py::arg("env"), py::arg("options"), py::arg("discount") = 0.95,
+      "Sets every subgoal option's policy by value iteration on the GridEnv's model (in place).");
+  m.def(
+      "learn_option_policies",
+      [](OptionSet& options, const py::handle& state, const py::handle& action, const py::handle& reward,
+         const py::handle& next_state, const py::handle& terminated, const py::handle& truncated, double discount,
+         double learning_rate, int replay_passes) {
+        const auto log = transitions_of(state, action, reward, next_state, terminated, truncated, options.num_states(),
+                                        options.num_actions());
+        return learn_option_policies(options, log, policy_config(discount, learning_rate, replay_passes));
+      },
+      py::arg("options"), py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"),
+      py::arg("terminated"), py::arg("truncated"), py::arg("discount") = 0.95, py::arg("learning_rate") = 0.1,
+      py::arg("replay_passes") = 10,
+      "Learns the subgoal options' policies by pseudo-reward Q-learning over logged transitions (in place).");
 
-  m.def("execute_option",
-        [](const GridEnv& env, const Option& option, long long s, Rng& rng, double discount, int max_steps) {
-          const OptionOutcome o = execute_option(env.world(), option, checked_state(s, env.world().num_states(), "state"),
-                                                 rng, discount, max_steps);
-          return py::make_tuple(o.next_state, o.discounted_return, o.duration, std::string(end_name(o.ended_by)));
-        },
-        py::arg("env"), py::arg("option"), py::arg("state"), py::arg("rng"), py::arg("discount"), py::arg("max_steps"),
-        "Runs an option on the GridEnv's model from s: (next_state, discounted_return, duration, ended_by).");
+  m.def(
+      "execute_option",
+      [](const GridEnv& env, const Option& option, long long s, Rng& rng, double discount, int max_steps) {
+        const OptionOutcome o = execute_option(env.world(), option, checked_state(s, env.world().num_states(), "state"),
+                                               rng, discount, max_steps);
+        return py::make_tuple(o.next_state, o.discounted_return, o.duration, std::string(end_name(o.ended_by)));
+      },
+      py::arg("env"), py::arg("option"), py::arg("state"), py::arg("rng"), py::arg("discount"), py::arg("max_steps"),
+      "Runs an option on the GridEnv's model from s: (next_state, discounted_return, duration, ended_by).");
 
   m.def("learner_names", [] {
     std::vector<std::string> out;
@@ -278,7 +331,8 @@ or by hand in the library's order: act(s), env.step, act(s') unless terminated, 
                        const py::object& option_values) {
              OptionLearnerConfig c;
              c.kind = parse_learner(kind);
-             c.sarsa = make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, initial_q);
+             c.sarsa =
+                 make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, initial_q);
              c.learn_option_policies = learn_policies;
              if (option_values.is_none()) return OptionLearner(options, c);
              return OptionLearner(options, c, option_values.cast<const OptionPolicyLearner&>());
@@ -287,32 +341,45 @@ or by hand in the library's order: act(s), env.step, act(s') unless terminated, 
            py::arg("schedule") = "default", py::arg("epsilon") = py::none(), py::arg("epsilon_decay") = py::none(),
            py::arg("learning_rate") = py::none(), py::arg("learning_rate_decay") = py::none(),
            py::arg("initial_q") = 0.0, py::arg("learn_option_policies") = true, py::arg("option_values") = py::none())
-      .def("begin_episode", [](OptionLearner& l, long long s) {
-             l.begin_episode(checked_state(s, l.options().num_states(), "start state"));
-           }, py::arg("start"))
-      .def("act", [](OptionLearner& l, long long s, Rng& rng) { return l.act(checked_state(s, l.options().num_states(), "state"), rng); },
-           py::arg("state"), py::arg("rng"))
-      .def("learn", [](OptionLearner& l, long long s, long long a, double r, long long s2, bool terminated, bool truncated,
-                       long long next_action) {
-             const int n = l.options().num_states(), na = l.options().num_actions();
-             if (!std::isfinite(r)) throw py::value_error("reward is not a finite number");
-             if (terminated && next_action != -1) throw py::value_error("next_action must be -1 at a terminated step");
-             if (!terminated) checked_action(next_action, na, "next_action");
-             l.learn({checked_state(s, n, "state"), checked_action(a, na, "action"), r, checked_state(s2, n, "next_state"),
-                      terminated, truncated},
-                     static_cast<ActionId>(next_action));
-           },
-           py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"), py::arg("terminated"),
-           py::arg("truncated"), py::arg("next_action"))
+      .def(
+          "begin_episode",
+          [](OptionLearner& l, long long s) {
+            l.begin_episode(checked_state(s, l.options().num_states(), "start state"));
+          },
+          py::arg("start"))
+      .def(
+          "act",
+          [](OptionLearner& l, long long s, Rng& rng) {
+            return l.act(checked_state(s, l.options().num_states(), "state"), rng);
+          },
+          py::arg("state"), py::arg("rng"))
+      .def(
+          "learn",
+          [](OptionLearner& l, long long s, long long a, double r, long long s2, bool terminated, bool truncated,
+             long long next_action) {
+            const int n = l.options().num_states(), na = l.options().num_actions();
+            if (!std::isfinite(r)) throw py::value_error("reward is not a finite number");
+            if (terminated && next_action != -1) throw py::value_error("next_action must be -1 at a terminated step");
+            if (!terminated) checked_action(next_action, na, "next_action");
+            l.learn({checked_state(s, n, "state"), checked_action(a, na, "action"), r,
+                     checked_state(s2, n, "next_state"), terminated, truncated},
+                    static_cast<ActionId>(next_action));
+          },
+          py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"), py::arg("terminated"),
+          py::arg("truncated"), py::arg("next_action"))
       .def("end_episode", &OptionLearner::end_episode)
-      .def("q_table", [](const OptionLearner& l) {
-             const QTableView v = l.view();
-             py::array_t<double> out({static_cast<py::ssize_t>(v.num_states), static_cast<py::ssize_t>(v.num_actions)});
-             std::copy(v.values, v.values + v.num_states * v.num_actions, out.mutable_data());
-             return out;
-           }, "Q(s, o) as a (num_states, num_options) array.")
+      .def(
+          "q_table",
+          [](const OptionLearner& l) {
+            const QTableView v = l.view();
+            py::array_t<double> out({static_cast<py::ssize_t>(v.num_states), static_cast<py::ssize_t>(v.num_actions)});
+            std::copy(v.values, v.values + v.num_states * v.num_actions, out.mutable_data());
+            return out;
+          },
+          "Q(s, o) as a (num_states, num_options) array.")
       .def_property_readonly("current_option", &OptionLearner::current_option)
-      .def_property_readonly("options", [](const OptionLearner& l) { return l.options(); }, "A copy of the option set.")
+      .def_property_readonly(
+          "options", [](const OptionLearner& l) { return l.options(); }, "A copy of the option set.")
       .def_property_readonly("epsilon", &OptionLearner::epsilon)
       .def_property_readonly("episode", &OptionLearner::episode)
       .def_property_readonly("option_starts", [](const OptionLearner& l) { return to_numpy(l.option_starts()); });

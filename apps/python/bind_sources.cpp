@@ -20,9 +20,13 @@ struct Columns {
 
   Columns(const py::handle& ep, const py::handle& s, const py::handle& a, const py::handle& r, const py::handle& s2,
           const py::handle& term, const py::handle& trunc, const py::handle& next)
-      : episode(int_column(ep, "episode")), state(int_column(s, "state")), action(int_column(a, "action")),
-        next_state(int_column(s2, "next_state")), reward(real_column(r, "reward")),
-        terminated(flag_column(term, "terminated")), truncated(flag_column(trunc, "truncated")) {
+      : episode(int_column(ep, "episode")),
+        state(int_column(s, "state")),
+        action(int_column(a, "action")),
+        next_state(int_column(s2, "next_state")),
+        reward(real_column(r, "reward")),
+        terminated(flag_column(term, "terminated")),
+        truncated(flag_column(trunc, "truncated")) {
     if (!next.is_none()) {
       next_action = int_column(next, "next_action");
       has_next_action = true;
@@ -33,8 +37,8 @@ struct Columns {
     return {a.data(), static_cast<std::size_t>(a.size())};
   }
   ExperienceColumns view() const {
-    ExperienceColumns c{span(episode), span(state), span(action), span(reward), span(next_state),
-                        span(terminated), span(truncated), {}};
+    ExperienceColumns c{span(episode),    span(state),      span(action),    span(reward),
+                        span(next_state), span(terminated), span(truncated), {}};
     if (has_next_action) c.next_action = span(next_action);
     return c;
   }
@@ -61,9 +65,12 @@ class PySource {
       : name_(name), map_(to_map(map)) {
     if (seed < 0) throw py::value_error("seed: must be >= 0");
     QSource mode;
-    if (q == "sarsa") mode = QSource::replayed_sarsa;
-    else if (q == "caller") mode = QSource::caller;
-    else throw ConfigError("q", fmt::format("'{}' is not 'sarsa' (replay SARSA on the stream) or 'caller'", q));
+    if (q == "sarsa")
+      mode = QSource::replayed_sarsa;
+    else if (q == "caller")
+      mode = QSource::caller;
+    else
+      throw ConfigError("q", fmt::format("'{}' is not 'sarsa' (replay SARSA on the stream) or 'caller'", q));
     const SourceContext context{map_, map_->num_actions(), static_cast<std::uint64_t>(seed)};
     source_ = registry().create(name, context, to_params(params));
     replay_ = std::make_unique<ExperienceReplay>(map_->num_states(), map_->num_actions(),
@@ -73,10 +80,13 @@ class PySource {
   /// The caller's view in caller mode (epsilon: given, else the schedule's for this episode).
   std::optional<QTableView> view(const py::object& q, const py::object& epsilon, const char* where) {
     if (replay_->q_source() != QSource::caller) {
-      if (!q.is_none()) throw ConfigError("q", fmt::format("{}: this source replays SARSA (q='sarsa'); create it with q='caller' to pass Q", where));
+      if (!q.is_none())
+        throw ConfigError(
+            "q", fmt::format("{}: this source replays SARSA (q='sarsa'); create it with q='caller' to pass Q", where));
       return std::nullopt;
     }
-    if (q.is_none()) throw ConfigError("q", fmt::format("{}: this source takes the caller's Q (q='caller'): pass q=", where));
+    if (q.is_none())
+      throw ConfigError("q", fmt::format("{}: this source takes the caller's Q (q='caller'): pass q=", where));
     q_ = real_table(q, "q", map_->num_states(), map_->num_actions());
     double eps = replay_->learner().config().schedule.epsilon(replay_->learner().episode());
     if (!epsilon.is_none()) eps = epsilon.cast<double>();
@@ -92,8 +102,12 @@ class PySource {
 
   void observe(long long s, long long a, double r, long long s2, bool terminated, bool truncated,
                const py::object& next_action, const py::object& q, const py::object& epsilon) {
-    const Transition t{checked_state(s, map_->num_states(), "state"), checked_action(a, map_->num_actions(), "action"),
-                       r, checked_state(s2, map_->num_states(), "next_state"), terminated, truncated};
+    const Transition t{checked_state(s, map_->num_states(), "state"),
+                       checked_action(a, map_->num_actions(), "action"),
+                       r,
+                       checked_state(s2, map_->num_states(), "next_state"),
+                       terminated,
+                       truncated};
     std::optional<ActionId> next;
     if (!next_action.is_none()) {
       const long long na = next_action.cast<long long>();
@@ -160,8 +174,8 @@ class PySource {
 
 /// The C++ batch path alone, for the benchmark: copies the log into C++ vectors once, then times
 /// `repeats` fresh replays of it into freshly created sources, with no Python in the loop.
-py::list bench_replay(const py::object& map, const std::vector<std::string>& names, const Columns& columns,
-                      int repeats, long long seed, SarsaConfig sarsa) {
+py::list bench_replay(const py::object& map, const std::vector<std::string>& names, const Columns& columns, int repeats,
+                      long long seed, SarsaConfig sarsa) {
   const auto m = to_map(map);
   const ExperienceColumns in = columns.view();
   LoggedExperience log;
@@ -195,11 +209,14 @@ py::list bench_replay(const py::object& map, const std::vector<std::string>& nam
 }  // namespace
 
 void bind_sources(py::module_& m) {
-  m.def("registered_sources", [] {
-    py::list out;
-    for (const SourceInfo& e : registry().entries()) out.append(py::make_tuple(e.name, e.summary));
-    return out;
-  }, "Every registered source as (name, one-line summary).");
+  m.def(
+      "registered_sources",
+      [] {
+        py::list out;
+        for (const SourceInfo& e : registry().entries()) out.append(py::make_tuple(e.name, e.summary));
+        return out;
+      },
+      "Every registered source as (name, one-line summary).");
 
   py::class_<Columns>(m, "_Columns")
       .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>());
@@ -219,9 +236,9 @@ end_episode), so scores() lag one step until then.)doc")
                        const std::string& q, double discount, const std::string& schedule, const py::object& epsilon,
                        const py::object& epsilon_decay, const py::object& learning_rate,
                        const py::object& learning_rate_decay, double initial_q) {
-             return std::make_unique<PySource>(name, map, params, seed, q,
-                                               make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate,
-                                                          learning_rate_decay, initial_q));
+             return std::make_unique<PySource>(
+                 name, map, params, seed, q,
+                 make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, initial_q));
            }),
            py::arg("name"), py::arg("map"), py::arg("params") = py::none(), py::arg("seed") = 0, py::arg("q") = "sarsa",
            py::arg("discount") = 0.9, py::arg("schedule") = "default", py::arg("epsilon") = py::none(),
@@ -229,23 +246,24 @@ end_episode), so scores() lag one step until then.)doc")
            py::arg("learning_rate_decay") = py::none(), py::arg("initial_q") = 0.0)
       .def("begin_episode", &PySource::begin_episode, py::arg("start"), py::arg("q") = py::none(),
            py::arg("epsilon") = py::none(), "Starts an episode in state `start`.")
-      .def("observe", &PySource::observe, py::arg("state"), py::arg("action"), py::arg("reward"),
-           py::arg("next_state"), py::arg("terminated") = false, py::arg("truncated") = false,
-           py::arg("next_action") = py::none(), py::arg("q") = py::none(), py::arg("epsilon") = py::none(),
+      .def("observe", &PySource::observe, py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"),
+           py::arg("terminated") = false, py::arg("truncated") = false, py::arg("next_action") = py::none(),
+           py::arg("q") = py::none(), py::arg("epsilon") = py::none(),
            "One transition (s, a, r, s', terminated, truncated); next_action: the action chosen in s', if known.")
       .def("end_episode", &PySource::end_episode, "Ends the episode; the source recomputes its subgoals.")
-      .def("observe_batch",
-           [](PySource& self, const py::handle& episode, const py::handle& state, const py::handle& action,
-              const py::handle& reward, const py::handle& next_state, const py::handle& terminated,
-              const py::handle& truncated, const py::handle& next_action, const py::object& q,
-              const py::object& epsilon) {
-             const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
-             self.observe_batch(columns, q, epsilon);
-           },
-           py::arg("episode"), py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"),
-           py::arg("terminated"), py::arg("truncated"), py::arg("next_action") = py::none(), py::kw_only(),
-           py::arg("q") = py::none(), py::arg("epsilon") = py::none(),
-           R"doc(Replays a whole log of numpy columns (one row per transition; episodes contiguous and
+      .def(
+          "observe_batch",
+          [](PySource& self, const py::handle& episode, const py::handle& state, const py::handle& action,
+             const py::handle& reward, const py::handle& next_state, const py::handle& terminated,
+             const py::handle& truncated, const py::handle& next_action, const py::object& q,
+             const py::object& epsilon) {
+            const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
+            self.observe_batch(columns, q, epsilon);
+          },
+          py::arg("episode"), py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"),
+          py::arg("terminated"), py::arg("truncated"), py::arg("next_action") = py::none(), py::kw_only(),
+          py::arg("q") = py::none(), py::arg("epsilon") = py::none(),
+          R"doc(Replays a whole log of numpy columns (one row per transition; episodes contiguous and
 increasing). Every episode in it is begun and ended. In q='caller' mode, q is one fixed
 (states, actions) table for the whole log. Validated before any work (ValueError naming the row
 and column); the GIL is released while it runs.)doc")
@@ -263,61 +281,69 @@ and column); the GIL is released while it runs.)doc")
       .def_property_readonly("in_episode", [](const PySource& s) { return s.replay().in_episode(); })
       .def_property_readonly("grid_map", [](const PySource& s) { return s.map(); });
 
-  m.def("record_sarsa_experience",
-        [](const py::object& map, double slip, int episodes, long long seed, int max_steps, const std::string& start,
-           double discount, const std::string& schedule, const py::object& epsilon, const py::object& epsilon_decay,
-           const py::object& learning_rate, const py::object& learning_rate_decay) {
-          if (seed < 0) throw py::value_error("seed: must be >= 0");
-          GridWorldConfig world;
-          world.slip = slip;
-          if (start == "map") world.start = StartMode::map_start;
-          else if (start == "random-corner") world.start = StartMode::random_corner;
-          else throw ConfigError("start", fmt::format("'{}' is not 'map' or 'random-corner'", start));
-          world.validate();
-          DetectionRunConfig run;
-          run.episodes = episodes;
-          run.max_steps = max_steps;
-          run.sarsa = make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, 0.0);
-          const GridWorld env(to_map(map), world);
-          return experience_dict(record_sarsa_experience(env, run, static_cast<std::uint64_t>(seed)));
-        },
-        py::arg("map"), py::arg("slip") = 0.33, py::arg("episodes") = 50, py::arg("seed") = 1, py::arg("max_steps") = 0,
-        py::arg("start") = "map", py::arg("discount") = 0.9, py::arg("schedule") = "default",
-        py::arg("epsilon") = py::none(), py::arg("epsilon_decay") = py::none(), py::arg("learning_rate") = py::none(),
-        py::arg("learning_rate_decay") = py::none(),
-        R"doc(The experience the library's SARSA agent produces in one run of `subgoal detect --seed SEED`
+  m.def(
+      "record_sarsa_experience",
+      [](const py::object& map, double slip, int episodes, long long seed, int max_steps, const std::string& start,
+         double discount, const std::string& schedule, const py::object& epsilon, const py::object& epsilon_decay,
+         const py::object& learning_rate, const py::object& learning_rate_decay) {
+        if (seed < 0) throw py::value_error("seed: must be >= 0");
+        GridWorldConfig world;
+        world.slip = slip;
+        if (start == "map")
+          world.start = StartMode::map_start;
+        else if (start == "random-corner")
+          world.start = StartMode::random_corner;
+        else
+          throw ConfigError("start", fmt::format("'{}' is not 'map' or 'random-corner'", start));
+        world.validate();
+        DetectionRunConfig run;
+        run.episodes = episodes;
+        run.max_steps = max_steps;
+        run.sarsa = make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, 0.0);
+        const GridWorld env(to_map(map), world);
+        return experience_dict(record_sarsa_experience(env, run, static_cast<std::uint64_t>(seed)));
+      },
+      py::arg("map"), py::arg("slip") = 0.33, py::arg("episodes") = 50, py::arg("seed") = 1, py::arg("max_steps") = 0,
+      py::arg("start") = "map", py::arg("discount") = 0.9, py::arg("schedule") = "default",
+      py::arg("epsilon") = py::none(), py::arg("epsilon_decay") = py::none(), py::arg("learning_rate") = py::none(),
+      py::arg("learning_rate_decay") = py::none(),
+      R"doc(The experience the library's SARSA agent produces in one run of `subgoal detect --seed SEED`
 (same settings), as a dict of numpy columns with next_action.)doc");
 
-  m.def("load_transitions", [](const std::string& path) { return experience_dict(load_transitions_csv(path)); },
-        py::arg("path"), "Reads a CSV transition log (docs/transitions-format.md) into a dict of numpy columns.");
-  m.def("save_transitions",
-        [](const std::string& path, const py::handle& episode, const py::handle& state, const py::handle& action,
-           const py::handle& reward, const py::handle& next_state, const py::handle& terminated,
-           const py::handle& truncated, const py::handle& next_action) {
-          const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
-          const ExperienceColumns view = columns.view();
-          const std::size_t n = view.size();
-          const auto same = [n](std::size_t k, const char* what) {
-            if (k != n) throw ExperienceError(std::min(k, n), what, fmt::format("has {} entries, the state column has {}", k, n));
-          };
-          same(view.episode.size(), "episode");
-          same(view.action.size(), "action");
-          same(view.reward.size(), "reward");
-          same(view.next_state.size(), "next_state");
-          same(view.terminated.size(), "terminated");
-          same(view.truncated.size(), "truncated");
-          if (!view.next_action.empty()) same(view.next_action.size(), "next_action");
-          write_file_atomically(path, transitions_to_csv(view));
-        },
-        py::arg("path"), py::arg("episode"), py::arg("state"), py::arg("action"), py::arg("reward"),
-        py::arg("next_state"), py::arg("terminated"), py::arg("truncated"), py::arg("next_action") = py::none(),
-        "Writes numpy columns as a CSV transition log (the format `subgoal detect --transitions` reads).");
+  m.def(
+      "load_transitions", [](const std::string& path) { return experience_dict(load_transitions_csv(path)); },
+      py::arg("path"), "Reads a CSV transition log (docs/transitions-format.md) into a dict of numpy columns.");
+  m.def(
+      "save_transitions",
+      [](const std::string& path, const py::handle& episode, const py::handle& state, const py::handle& action,
+         const py::handle& reward, const py::handle& next_state, const py::handle& terminated,
+         const py::handle& truncated, const py::handle& next_action) {
+        const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
+        const ExperienceColumns view = columns.view();
+        const std::size_t n = view.size();
+        const auto same = [n](std::size_t k, const char* what) {
+          if (k != n)
+            throw ExperienceError(std::min(k, n), what, fmt::format("has {} entries, the state column has {}", k, n));
+        };
+        same(view.episode.size(), "episode");
+        same(view.action.size(), "action");
+        same(view.reward.size(), "reward");
+        same(view.next_state.size(), "next_state");
+        same(view.terminated.size(), "terminated");
+        same(view.truncated.size(), "truncated");
+        if (!view.next_action.empty()) same(view.next_action.size(), "next_action");
+        write_file_atomically(path, transitions_to_csv(view));
+      },
+      py::arg("path"), py::arg("episode"), py::arg("state"), py::arg("action"), py::arg("reward"),
+      py::arg("next_state"), py::arg("terminated"), py::arg("truncated"), py::arg("next_action") = py::none(),
+      "Writes numpy columns as a CSV transition log (the format `subgoal detect --transitions` reads).");
 
-  m.def("_bench_replay",
-        [](const py::object& map, const std::vector<std::string>& names, const Columns& columns, int repeats,
-           long long seed) { return bench_replay(map, names, columns, repeats, seed, SarsaConfig{}); },
-        py::arg("map"), py::arg("names"), py::arg("columns"), py::arg("repeats"), py::arg("seed") = 0,
-        "Benchmark helper: seconds per repeat of the C++ batch replay of the same log, no Python in the loop.");
+  m.def(
+      "_bench_replay",
+      [](const py::object& map, const std::vector<std::string>& names, const Columns& columns, int repeats,
+         long long seed) { return bench_replay(map, names, columns, repeats, seed, SarsaConfig{}); },
+      py::arg("map"), py::arg("names"), py::arg("columns"), py::arg("repeats"), py::arg("seed") = 0,
+      "Benchmark helper: seconds per repeat of the C++ batch replay of the same log, no Python in the loop.");
 }
 
 }  // namespace subgoal::python

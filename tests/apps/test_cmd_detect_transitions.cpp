@@ -23,8 +23,8 @@ TEST_CASE("cli: detect --transitions on the library's own SARSA log equals the l
   const LoggedExperience log = record_sarsa_experience(env, config, 5);
   const std::string path = (dir / "log.csv").string();
   write_file_atomically(path, transitions_to_csv(log.columns()));
-  const std::vector<std::string> common = {"detect", "--env", "two-rooms", "--seed", "5", "--source",
-                                           "free-energy,visit-frequency", "--format", "json"};
+  const std::vector<std::string> common = {
+      "detect", "--env", "two-rooms", "--seed", "5", "--source", "free-energy,visit-frequency", "--format", "json"};
   auto live_args = common;
   live_args.insert(live_args.end(), {"--episodes", "10"});
   auto replay_args = common;
@@ -65,7 +65,8 @@ TEST_CASE("cli: detect --transitions with a bad file exits 2 naming the line and
   check("episode,state\n", "1:0: the header lacks the required column 'action'");
   const CliResult missing = run_cli({"detect", "--env", "two-rooms", "--transitions", (dir / "none.csv").string()});
   CHECK(missing.code != 0);
-  const CliResult runs = run_cli({"detect", "--env", "two-rooms", "--runs", "2", "--transitions", (dir / "bad.csv").string()});
+  const CliResult runs =
+      run_cli({"detect", "--env", "two-rooms", "--runs", "2", "--transitions", (dir / "bad.csv").string()});
   CHECK(runs.code == 2);
   CHECK(runs.err.find("runs") != std::string::npos);
 }

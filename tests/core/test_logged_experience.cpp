@@ -91,7 +91,8 @@ TEST_CASE("logged experience: replaying the library's SARSA stream reproduces a 
     CHECK(same_bits({a.values, static_cast<std::size_t>(a.num_states * a.num_actions)},
                     {b.values, static_cast<std::size_t>(b.num_states * b.num_actions)}));
     REQUIRE(replay.history()[0].size() == records.size());
-    for (std::size_t e = 0; e < records.size(); ++e) CHECK(replay.history()[0][e].subgoals == records[e].sources[0].subgoals);
+    for (std::size_t e = 0; e < records.size(); ++e)
+      CHECK(replay.history()[0][e].subgoals == records[e].sources[0].subgoals);
 
     // Step by step with the same rows gives the same bits.
     FreeEnergySource stepped(context);
@@ -185,7 +186,9 @@ TEST_CASE("logged experience: step-by-step misuse throws") {
 TEST_CASE("logged experience: CSV round trip and errors with line and column") {
   const LoggedExperience log = tiny_log();
   const std::string text = transitions_to_csv(log.columns());
-  CHECK(text == "episode,state,action,reward,next_state,terminated,truncated,next_action\n0,0,3,-1,1,0,0,3\n0,1,3,10,2,1,0,-1\n");
+  CHECK(
+      text ==
+      "episode,state,action,reward,next_state,terminated,truncated,next_action\n0,0,3,-1,1,0,0,3\n0,1,3,10,2,1,0,-1\n");
   const LoggedExperience back = parse_transitions_csv(text, "t.csv");
   CHECK(back.state == log.state);
   CHECK(back.reward == log.reward);

@@ -61,5 +61,4 @@ SweepResult replay_detection(const SweepConfig& config, const SourceRegistry& re
   return out;
 }
 
-
 }  // namespace subgoal

@@ -33,8 +33,7 @@ void validate_experience(const ExperienceColumns& log, int num_states, int num_a
   const std::size_t n = log.size();
   const auto check_length = [&](std::size_t size, const char* column) {
     if (size != n)
-      throw ExperienceError(std::min(size, n), column,
-                            fmt::format("has {} entries, the state column has {}", size, n));
+      throw ExperienceError(std::min(size, n), column, fmt::format("has {} entries, the state column has {}", size, n));
   };
   check_length(log.episode.size(), "episode");
   check_length(log.action.size(), "action");
@@ -52,11 +51,13 @@ void validate_experience(const ExperienceColumns& log, int num_states, int num_a
     if (!in_range(log.action[i], 0, num_actions))
       throw ExperienceError(i, "action", fmt::format("{} is outside [0, {})", log.action[i], num_actions));
     if (!log.next_action.empty() && !in_range(log.next_action[i], -1, num_actions))
-      throw ExperienceError(i, "next_action",
-                            fmt::format("{} is outside [-1, {}) (-1 = unknown or terminal)", log.next_action[i], num_actions));
+      throw ExperienceError(
+          i, "next_action",
+          fmt::format("{} is outside [-1, {}) (-1 = unknown or terminal)", log.next_action[i], num_actions));
     if (!std::isfinite(log.reward[i]))
       throw ExperienceError(i, "reward", fmt::format("{} is not a finite number", log.reward[i]));
-    if (log.terminated[i] > 1) throw ExperienceError(i, "terminated", fmt::format("{} is not 0 or 1", log.terminated[i]));
+    if (log.terminated[i] > 1)
+      throw ExperienceError(i, "terminated", fmt::format("{} is not 0 or 1", log.terminated[i]));
     if (log.truncated[i] > 1) throw ExperienceError(i, "truncated", fmt::format("{} is not 0 or 1", log.truncated[i]));
     if (log.terminated[i] && log.truncated[i])
       throw ExperienceError(i, "truncated", "a step cannot be both terminated and truncated");
@@ -80,22 +81,27 @@ void validate_experience(const ExperienceColumns& log, int num_states, int num_a
 
 ExperienceReplay::ExperienceReplay(int num_states, int num_actions, std::vector<SubgoalSource*> sources,
                                    QSource q_source, SarsaConfig sarsa)
-    : num_states_(num_states), num_actions_(num_actions), sources_(std::move(sources)), q_source_(q_source),
-      learner_(num_states, num_actions, sarsa), history_(sources_.size()) {
+    : num_states_(num_states),
+      num_actions_(num_actions),
+      sources_(std::move(sources)),
+      q_source_(q_source),
+      learner_(num_states, num_actions, sarsa),
+      history_(sources_.size()) {
   sarsa.validate();
   for (const SubgoalSource* src : sources_) {
     if (!src) throw ConfigError("sources", "a source is missing (null)");
     if (src->num_states() != num_states || src->context().num_actions != num_actions)
-      throw ConfigError("sources", fmt::format("a source watches {} states and {} actions, the experience has {} and {}",
-                                               src->num_states(), src->context().num_actions, num_states, num_actions));
+      throw ConfigError("sources",
+                        fmt::format("a source watches {} states and {} actions, the experience has {} and {}",
+                                    src->num_states(), src->context().num_actions, num_states, num_actions));
   }
 }
 
 const QTableView& ExperienceReplay::caller_view(const QTableView* q, const char* where) {
   if (!q) throw ConfigError("q", fmt::format("{}: this replay takes the caller's Q table, and none was given", where));
   if (!q->values || q->num_states != num_states_ || q->num_actions != num_actions_)
-    throw ConfigError("q", fmt::format("{}: the Q table must be {} x {} (got {} x {})", where, num_states_, num_actions_,
-                                       q->num_states, q->num_actions));
+    throw ConfigError("q", fmt::format("{}: the Q table must be {} x {} (got {} x {})", where, num_states_,
+                                       num_actions_, q->num_states, q->num_actions));
   return *q;
 }
 
@@ -147,9 +153,12 @@ void ExperienceReplay::observe(const Transition& t, std::optional<ActionId> next
     feed(*pending_, t.action);
     pending_.reset();
   }
-  if (t.terminated) feed(t, no_action);
-  else if (next_action && *next_action >= 0) feed(t, *next_action);
-  else pending_ = t;
+  if (t.terminated)
+    feed(t, no_action);
+  else if (next_action && *next_action >= 0)
+    feed(t, *next_action);
+  else
+    pending_ = t;
 }
 
 void ExperienceReplay::end_episode() {
@@ -180,8 +189,8 @@ void ExperienceReplay::replay(const ExperienceColumns& log, std::span<const doub
   QTableView fixed{};
   if (q_source_ == QSource::caller) {
     if (q.size() != static_cast<std::size_t>(num_states_) * static_cast<std::size_t>(num_actions_))
-      throw ConfigError("q", fmt::format("the Q table must have {} x {} = {} entries (got {})", num_states_, num_actions_,
-                                         num_states_ * num_actions_, q.size()));
+      throw ConfigError("q", fmt::format("the Q table must have {} x {} = {} entries (got {})", num_states_,
+                                         num_actions_, num_states_ * num_actions_, q.size()));
     for (double v : q)
       if (!std::isfinite(v)) throw ConfigError("q", "the Q table holds a value that is not finite");
     fixed = {q.data(), num_states_, num_actions_, 0.0};
@@ -196,8 +205,12 @@ void ExperienceReplay::replay(const ExperienceColumns& log, std::span<const doub
       fixed.epsilon = epsilon ? *epsilon : learner_.config().schedule.epsilon(learner_.episode());
       begin_episode(static_cast<StateId>(log.state[i]), &fixed);
     }
-    const Transition t{static_cast<StateId>(log.state[i]), static_cast<ActionId>(log.action[i]), log.reward[i],
-                       static_cast<StateId>(log.next_state[i]), log.terminated[i] != 0, log.truncated[i] != 0};
+    const Transition t{static_cast<StateId>(log.state[i]),
+                       static_cast<ActionId>(log.action[i]),
+                       log.reward[i],
+                       static_cast<StateId>(log.next_state[i]),
+                       log.terminated[i] != 0,
+                       log.truncated[i] != 0};
     std::optional<ActionId> next;
     if (!log.next_action.empty() && log.next_action[i] >= 0) next = static_cast<ActionId>(log.next_action[i]);
     observe(t, next, &fixed);
@@ -258,7 +271,7 @@ int count_episodes(const ExperienceColumns& log) noexcept {
 
 namespace {
 constexpr std::array<std::string_view, 8> csv_columns = {"episode",    "state",      "action",    "reward",
-                                                          "next_state", "terminated", "truncated", "next_action"};
+                                                         "next_state", "terminated", "truncated", "next_action"};
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -276,7 +289,8 @@ std::vector<Field> split_fields(std::string_view line) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    const std::string_view raw = line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const std::string_view raw =
+        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     fields.push_back({trim(raw), static_cast<int>(start) + 1});
     if (comma == std::string_view::npos) break;
     start = comma + 1;
@@ -312,12 +326,14 @@ LoggedExperience parse_transitions_csv(std::string_view text, const std::string&
                                        "terminated, truncated, next_action)",
                                        fields[f].text));
         if (index[k] >= 0)
-          throw ParseError(source_name, line_number, fields[f].column, fmt::format("column '{}' appears twice", fields[f].text));
+          throw ParseError(source_name, line_number, fields[f].column,
+                           fmt::format("column '{}' appears twice", fields[f].text));
         index[k] = static_cast<int>(f);
       }
       for (std::size_t k = 0; k + 1 < csv_columns.size(); ++k)
         if (index[k] < 0)
-          throw ParseError(source_name, line_number, 0, fmt::format("the header lacks the required column '{}'", csv_columns[k]));
+          throw ParseError(source_name, line_number, 0,
+                           fmt::format("the header lacks the required column '{}'", csv_columns[k]));
       expected_fields = fields.size();
       header_seen = true;
       continue;
@@ -345,7 +361,8 @@ LoggedExperience parse_transitions_csv(std::string_view text, const std::string&
     double reward = 0.0;
     const auto [ptr, ec] = std::from_chars(rf.text.data(), rf.text.data() + rf.text.size(), reward);
     if (rf.text.empty() || ec != std::errc() || ptr != rf.text.data() + rf.text.size() || !std::isfinite(reward))
-      throw ParseError(source_name, line_number, rf.column, fmt::format("reward: '{}' is not a finite number", rf.text));
+      throw ParseError(source_name, line_number, rf.column,
+                       fmt::format("reward: '{}' is not a finite number", rf.text));
     log.episode.push_back(integer(0));
     log.state.push_back(integer(1));
     log.action.push_back(integer(2));

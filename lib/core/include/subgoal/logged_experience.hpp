@@ -31,9 +31,9 @@ struct ExperienceColumns {
   std::span<const std::int64_t> action;
   std::span<const double> reward;
   std::span<const std::int64_t> next_state;
-  std::span<const std::uint8_t> terminated;  ///< 0 or 1
-  std::span<const std::uint8_t> truncated;   ///< 0 or 1
-  std::span<const std::int64_t> next_action; ///< empty, or one entry per row (-1 = unknown)
+  std::span<const std::uint8_t> terminated;   ///< 0 or 1
+  std::span<const std::uint8_t> truncated;    ///< 0 or 1
+  std::span<const std::int64_t> next_action;  ///< empty, or one entry per row (-1 = unknown)
   std::size_t size() const noexcept { return state.size(); }
 };
 
@@ -112,8 +112,7 @@ class ExperienceReplay {
   /// is the caller's table after its update for this step (required). Throws Error outside an
   /// episode, after the episode's terminated/truncated step, or when t.state is not where the
   /// previous step ended; std::out_of_range for bad ids; ConfigError for a non-finite reward.
-  void observe(const Transition& t, std::optional<ActionId> next_action = std::nullopt,
-               const QTableView* q = nullptr);
+  void observe(const Transition& t, std::optional<ActionId> next_action = std::nullopt, const QTableView* q = nullptr);
   /// Ends the episode (flushing a held-back step) and lets every source recompute its subgoals.
   void end_episode();
   /// Replays a whole log (validated first; every episode in it is begun and ended). In caller
@@ -155,8 +154,7 @@ class ExperienceReplay {
 /// `config.max_steps` or the map's) and returns the transitions with the next action the agent
 /// drew at each step (-1 at terminal steps). Episode indices are 0-based. Throws ConfigError for
 /// a bad config or free-energy acting (which needs a source).
-LoggedExperience record_sarsa_experience(const GridWorld& env, const DetectionRunConfig& config,
-                                         std::uint64_t seed);
+LoggedExperience record_sarsa_experience(const GridWorld& env, const DetectionRunConfig& config, std::uint64_t seed);
 
 /// Number of episodes in a log (distinct contiguous episode indices).
 int count_episodes(const ExperienceColumns& log) noexcept;
