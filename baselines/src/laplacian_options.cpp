@@ -34,14 +34,16 @@ LaplacianOptionsConfig LaplacianOptionsConfig::from_params(LaplacianFamily famil
 
 namespace {
 
-// argmin and argmax of a vector, the lowest index among equal values.
+// argmin and argmax of a vector; values within eigenvector_tie_tolerance * max |f| of the extreme
+// are equal, the lowest index among them wins (so rounding cannot pick between mirror images).
 std::pair<int, int> extremes_of(const Eigen::VectorXd& f) {
+  const double slack = eigenvector_tie_tolerance * f.cwiseAbs().maxCoeff();
+  const double lowest = f.minCoeff();
+  const double highest = f.maxCoeff();
   int lo = 0;
   int hi = 0;
-  for (int i = 1; i < static_cast<int>(f.size()); ++i) {
-    if (f[i] < f[lo]) lo = i;
-    if (f[i] > f[hi]) hi = i;
-  }
+  while (f[lo] > lowest + slack) ++lo;
+  while (f[hi] < highest - slack) ++hi;
   return {lo, hi};
 }
 
@@ -72,7 +74,7 @@ CoveringOptions covering_options(const CompactGraph& graph, int count, Laplacian
   CoveringOptions out;
   CompactGraph g = graph;
   for (int i = 0; i < count; ++i) {
-    const EigenPairs fiedler = laplacian_eigenpairs(g, 1, kind, method);
+    const EigenPairs fiedler = canonical_laplacian_eigenpairs(g, 1, kind, method);
     if (i == 0) out.first_fiedler = fiedler.vectors.col(0);
     const auto [lo, hi] = extremes_of(fiedler.vectors.col(0));
     out.pairs.emplace_back(lo, hi);
@@ -106,7 +108,7 @@ void LaplacianOptionsSource::do_end_episode() {
   if (n < 3) return;
   auto state = [&](int v) { return g.states[static_cast<std::size_t>(v)]; };
   if (config_.family == LaplacianFamily::covering_options) {
-    const CoveringOptions options = covering_options(g, config_.count, config_.laplacian);
+    const CoveringOptions options = covering_options(g, config_.count, config_.laplacian, config_.method);
     const Eigen::VectorXd& f = options.first_fiedler;
     const double scale = f.cwiseAbs().maxCoeff();
     for (int v = 0; v < n; ++v) scores_[static_cast<std::size_t>(state(v))] = std::abs(f[v]) / scale;
@@ -116,7 +118,7 @@ void LaplacianOptionsSource::do_end_episode() {
     }
   } else {
     const int k = std::min(config_.count, n - 1);
-    const EigenPairs pairs = laplacian_eigenpairs(g, k, config_.laplacian);
+    const EigenPairs pairs = canonical_laplacian_eigenpairs(g, k, config_.laplacian, config_.method);
     for (int i = 0; i < k; ++i) {
       const Eigen::VectorXd e = pairs.vectors.col(i);
       const double scale = e.cwiseAbs().maxCoeff();

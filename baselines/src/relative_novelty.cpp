@@ -13,6 +13,13 @@ void RelativeNoveltyConfig::validate() const {
   require_in_range("lag", lag, 1, 10000);
   require_in_range("threshold", threshold, 0.0, 1e6);
   require_in_range("min-scores", min_scores, 1, 1e6);
+  require_in_range("p-target", p_target, 1e-6, 1.0 - 1e-6);
+  require_in_range("p-nontarget", p_nontarget, 1e-6, 1.0 - 1e-6);
+  require_in_range("lambda", lambda, 1e-12, 1e12);
+  if (!(p_target > p_nontarget)) {
+    throw ConfigError("p-target", "must be greater than p-nontarget (got " + std::to_string(p_target) +
+                                      " and " + std::to_string(p_nontarget) + ")");
+  }
   postprocess.validate();
 }
 
@@ -24,6 +31,12 @@ RelativeNoveltyConfig RelativeNoveltyConfig::from_params(const ParamMap& params)
   config.min_scores = reader.integer("min-scores", config.min_scores, 1, 1'000'000);
   static constexpr std::array<std::string_view, 2> memories{"episode", "run"};
   config.run_memory = reader.choice("memory", "episode", memories) == "run";
+  static constexpr std::array<std::string_view, 2> rules{"likelihood-ratio", "fraction"};
+  config.rule = reader.choice("rule", "likelihood-ratio", rules) == "fraction" ? RelativeNoveltyRule::fraction
+                                                                              : RelativeNoveltyRule::likelihood_ratio;
+  config.p_target = reader.real("p-target", config.p_target, 1e-6, 1.0 - 1e-6);
+  config.p_nontarget = reader.real("p-nontarget", config.p_nontarget, 1e-6, 1.0 - 1e-6);
+  config.lambda = reader.real("lambda", config.lambda, 1e-12, 1e12);
   config.postprocess = read_postprocess(reader);
   reader.finish();
   config.validate();
@@ -45,13 +58,26 @@ std::vector<double> relative_novelty_scores(std::span<const double> novelty, int
   return out;
 }
 
+double relative_novelty_log_likelihood_ratio(double high, double total, const RelativeNoveltyConfig& config) {
+  // Binomial model of the high scores: ln [p_t^k (1-p_t)^(n-k) / (p_n^k (1-p_n)^(n-k))] - ln lambda.
+  return high * std::log(config.p_target / config.p_nontarget) +
+         (total - high) * std::log((1.0 - config.p_target) / (1.0 - config.p_nontarget)) - std::log(config.lambda);
+}
+
+double relative_novelty_fraction_threshold(double total, const RelativeNoveltyConfig& config) {
+  const double a = std::log(config.p_target / config.p_nontarget);
+  const double b = std::log((1.0 - config.p_nontarget) / (1.0 - config.p_target));
+  return (std::log(config.lambda) / total + b) / (a + b);
+}
+
 RelativeNoveltySource::RelativeNoveltySource(const SourceContext& context, RelativeNoveltyConfig config)
     : SubgoalSource(context, config.postprocess),
       config_(config),
       visits_(static_cast<std::size_t>(context.num_states()), 0.0),
       total_(static_cast<std::size_t>(context.num_states()), 0.0),
       high_(static_cast<std::size_t>(context.num_states()), 0.0),
-      scores_(static_cast<std::size_t>(context.num_states()), 0.0) {
+      scores_(static_cast<std::size_t>(context.num_states()), 0.0),
+      log_ratio_(static_cast<std::size_t>(context.num_states()), 0.0) {
   config_.validate();
 }
 
@@ -83,10 +109,29 @@ void RelativeNoveltySource::do_end_episode() {
     if (rn[i] > config_.threshold) high_[s] += 1.0;
   }
   for (std::size_t s = 0; s < scores_.size(); ++s) {
-    scores_[s] = total_[s] >= config_.min_scores ? high_[s] / total_[s] : 0.0;
+    if (config_.rule == RelativeNoveltyRule::fraction) {
+      scores_[s] = total_[s] >= config_.min_scores ? high_[s] / total_[s] : 0.0;
+    } else {
+      // Score = the posterior probability of "target", 1 / (1 + lambda / LR) (lambda read as the
+      // prior odds of a non-target); states without RN scores get 0 and are never targets.
+      const double x = total_[s] > 0.0 ? relative_novelty_log_likelihood_ratio(high_[s], total_[s], config_) : 0.0;
+      log_ratio_[s] = x;
+      scores_[s] = total_[s] <= 0.0 ? 0.0 : x >= 0.0 ? 1.0 / (1.0 + std::exp(-x)) : std::exp(x) / (1.0 + std::exp(x));
+    }
   }
   trajectory_.clear();
   novelty_.clear();
+}
+
+Detection RelativeNoveltySource::do_detect() const {
+  if (config_.rule == RelativeNoveltyRule::fraction) return default_detection(scores());
+  // The paper's decision: a target is a state whose log-likelihood ratio is positive.
+  Detection d;
+  for (StateId s = 0; s < num_states(); ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    if (total_[i] > 0.0 && log_ratio_[i] > 0.0) d.subgoals.push_back(s);
+  }
+  return d;
 }
 
 std::vector<NamedMap> RelativeNoveltySource::do_diagnostics() const {
@@ -101,6 +146,7 @@ void RelativeNoveltySource::do_reset() {
   std::fill(total_.begin(), total_.end(), 0.0);
   std::fill(high_.begin(), high_.end(), 0.0);
   std::fill(scores_.begin(), scores_.end(), 0.0);
+  std::fill(log_ratio_.begin(), log_ratio_.end(), 0.0);
 }
 
 }  // namespace subgoal::baselines

@@ -4,6 +4,8 @@
 #include <Eigen/QR>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <Spectra/MatOp/SparseSymShiftSolve.h>
+#include <Spectra/SymEigsShiftSolver.h>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -62,11 +64,11 @@ Problem build_problem(const CompactGraph& g, LaplacianKind kind) {
 // The sign that makes the entry of largest magnitude positive; entries within a relative 1e-9 of
 // the largest count as equal and the lowest index among them decides, so that rounding noise
 // between mirror-image entries (a path's two ends) cannot flip the sign.
-void normalise_signs(Eigen::MatrixXd& vectors) {
+void normalise_signs(Eigen::MatrixXd& vectors, double tolerance = 1e-9) {
   for (Eigen::Index c = 0; c < vectors.cols(); ++c) {
     const double largest = vectors.col(c).cwiseAbs().maxCoeff();
     Eigen::Index first = 0;
-    while (std::abs(vectors(first, c)) < largest * (1.0 - 1e-9)) ++first;
+    while (std::abs(vectors(first, c)) < largest * (1.0 - tolerance)) ++first;
     if (vectors(first, c) < 0.0) vectors.col(c) = -vectors.col(c);
   }
 }
@@ -136,6 +138,54 @@ EigenPairs solve_iterative(const Problem& p, int count, double shift) {
   return out;
 }
 
+// Spectra's implicitly restarted Lanczos in shift-invert mode around -shift (sparse LU of
+// L + shift I), for the count + 1 smallest eigenpairs; the first (trivial) pair is dropped.
+EigenPairs solve_spectra(const Problem& p, int count, double shift) {
+  const Eigen::Index n = p.m.rows();
+  const Eigen::Index nev = count + 1;
+  const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(2 * nev + 1, 20));
+  Spectra::SparseSymShiftSolve<double> op(p.m);
+  Spectra::SymEigsShiftSolver<Spectra::SparseSymShiftSolve<double>> eigs(op, nev, ncv, -shift);
+  eigs.init();  // Spectra's fixed-seed start vector: deterministic
+  eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-13, Spectra::SortRule::SmallestAlge);
+  if (eigs.info() != Spectra::CompInfo::Successful) throw std::runtime_error("laplacian_eigenpairs: Spectra did not converge");
+  Eigen::VectorXd values = eigs.eigenvalues();
+  Eigen::MatrixXd vectors = eigs.eigenvectors();
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(values.size()));
+  for (Eigen::Index i = 0; i < values.size(); ++i) order[static_cast<std::size_t>(i)] = i;
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return values[a] < values[b]; });
+  EigenPairs out;
+  out.values.resize(count);
+  out.vectors.resize(n, count);
+  for (int i = 0; i < count; ++i) {
+    out.values[i] = values[order[static_cast<std::size_t>(i) + 1]];
+    out.vectors.col(i) = vectors.col(order[static_cast<std::size_t>(i) + 1]).normalized();
+  }
+  out.iterations = static_cast<int>(eigs.num_iterations());
+  return out;
+}
+
+// Replaces each cluster of tied eigenvalues (see canonical_laplacian_eigenpairs) by a basis of its
+// eigenspace that depends only on the eigenspace: pivoted Gram-Schmidt on the columns of the
+// spectral projector P = V V^T, the pivot being the state with the largest remaining diagonal
+// P_ii (lowest index among values within a relative eigenvector_tie_tolerance).
+void canonicalise_cluster(Eigen::MatrixXd& vectors, Eigen::Index first, Eigen::Index size) {
+  Eigen::MatrixXd remaining = vectors.middleCols(first, size);
+  for (Eigen::Index j = 0; j < size; ++j) {
+    const Eigen::VectorXd diagonal = remaining.rowwise().squaredNorm();
+    const double largest = diagonal.maxCoeff();
+    Eigen::Index pivot = 0;
+    while (diagonal[pivot] < largest * (1.0 - eigenvector_tie_tolerance)) ++pivot;
+    const Eigen::VectorXd c = remaining.row(pivot).transpose();  // V^T e_pivot
+    vectors.col(first + j) = (remaining * c).normalized();       // P e_pivot / ||P e_pivot||
+    if (j + 1 == size) break;
+    // An orthonormal basis of the part of the span orthogonal to the chosen vector.
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(c);
+    const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(c.size(), c.size());
+    remaining = (remaining * q.rightCols(c.size() - 1)).eval();
+  }
+}
+
 }  // namespace
 
 Eigen::VectorXd EigenPairs::generalized(int i, const Eigen::VectorXd& degrees) const {
@@ -167,6 +217,8 @@ EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianK
   EigenPairs out;
   if (method == EigenMethod::dense) {
     out = solve_dense(problem, count);
+  } else if (method == EigenMethod::spectra) {
+    out = solve_spectra(problem, count, kind == LaplacianKind::unnormalized ? 1e-3 * problem.m.diagonal().mean() : 1e-3);
   } else {
     // sigma small against lambda_2 keeps the convergence ratio (lambda_i + s)/(lambda_b+1 + s) low;
     // the trivial direction, amplified by 1/sigma, is projected out after every solve.
@@ -179,6 +231,36 @@ EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianK
     out = solve_iterative(problem, count, 1e-3 * scale);
   }
   normalise_signs(out.vectors);
+  return out;
+}
+
+EigenPairs canonical_laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianKind kind, EigenMethod method) {
+  const int n = graph.num_vertices();
+  if (count < 1 || n < count + 1) throw std::invalid_argument("laplacian_eigenpairs: need at least count + 1 vertices");
+  const double bound = kind == LaplacianKind::unnormalized ? 2.0 * weighted_degrees(graph).maxCoeff() : 2.0;
+  const double tie = eigenvalue_tie_tolerance * bound;
+  // Solve for a few pairs beyond the wanted ones, so that a cluster the last wanted pair belongs
+  // to is seen whole; widen while the cluster reaches the last pair solved for.
+  int solved = std::min(n - 1, count + 2);
+  EigenPairs pairs;
+  for (;;) {
+    pairs = laplacian_eigenpairs(graph, solved, kind, method);
+    const bool cluster_cut = solved < n - 1 && pairs.values[solved - 1] - pairs.values[count - 1] <= tie;
+    if (!cluster_cut) break;
+    solved = std::min(n - 1, solved + 4);
+  }
+  Eigen::Index first = 0;
+  while (first < count) {
+    Eigen::Index size = 1;
+    while (first + size < solved && pairs.values[first + size] - pairs.values[first + size - 1] <= tie) ++size;
+    if (size > 1) canonicalise_cluster(pairs.vectors, first, size);
+    first += size;
+  }
+  EigenPairs out;
+  out.values = pairs.values.head(count);
+  out.vectors = pairs.vectors.leftCols(count);
+  out.iterations = pairs.iterations;
+  normalise_signs(out.vectors, eigenvector_tie_tolerance);
   return out;
 }
 

@@ -115,3 +115,45 @@ TEST_CASE("laplacian family: parameters") {
   CHECK_THROWS_AS(LaplacianOptionsConfig::from_params(LaplacianFamily::eigenoptions, {{"options", "3"}}), ConfigError);
   CHECK_THROWS_AS(LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {{"options", "0"}}), ConfigError);
 }
+
+TEST_CASE("laplacian options: dense, iterative and Spectra give identical subgoals on every room") {
+  // Every built-in room, SARSA experience at p = 0.33 (seeds 1-2, 50 episodes; seed 3, 8
+  // episodes for a partly observed graph); both families with their default parameters and the
+  // other Laplacian; the subgoals after the last episode must be identical for the three
+  // solvers (repeated eigenvalues - the symmetric rooms - and equal extremes included). The
+  // subgoals depend only on the observed graph, so the experience is fed as one episode (one
+  // solve per solver instead of one per episode).
+  struct Run {
+    std::uint64_t seed;
+    int episodes;
+  };
+  for (const auto& room : benchmark_rooms()) {
+    const auto map = std::make_shared<const GridMap>(load_benchmark_room(room.name));
+    for (const Run run : {Run{1, 50}, Run{2, 50}, Run{3, 8}}) {
+      const auto recorded = test::record_experience(map, run.episodes, run.seed);
+      test::Experience experience{{recorded.front().start, recorded.front().epsilon, {}}};
+      for (const auto& episode : recorded) {
+        experience.front().steps.insert(experience.front().steps.end(), episode.steps.begin(), episode.steps.end());
+      }
+      for (LaplacianFamily family : {LaplacianFamily::covering_options, LaplacianFamily::eigenoptions}) {
+        for (LaplacianKind kind : {LaplacianKind::unnormalized, LaplacianKind::normalized}) {
+          std::vector<SubgoalList> found;
+          for (EigenMethod method : {EigenMethod::dense, EigenMethod::iterative, EigenMethod::spectra}) {
+            LaplacianOptionsConfig config =
+                LaplacianOptionsConfig::from_params(family, {});
+            config.laplacian = kind;
+            config.method = method;
+            LaplacianOptionsSource source(test::context_for(map, run.seed), config);
+            test::replay(source, experience);
+            found.push_back(source.subgoals());
+          }
+          INFO(room.name << ", seed " << run.seed << ", " << (family == LaplacianFamily::eigenoptions ? "eigen" : "covering")
+                         << (kind == LaplacianKind::normalized ? ", normalized" : ", unnormalized"));
+          CHECK(!found[0].empty());
+          CHECK(found[1] == found[0]);
+          CHECK(found[2] == found[0]);
+        }
+      }
+    }
+  }
+}

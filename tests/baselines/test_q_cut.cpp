@@ -1,12 +1,50 @@
-// Q-cut: hand-computed cuts on a corridor and two small rooms, max-flow = brute-force min cut.
+// Q-cut: hand-computed cuts on a corridor and two small rooms, max-flow = brute-force min cut;
+// Segmented Q-Cut on three small rooms; wall bumps in the capacities.
 #include <doctest/doctest.h>
 
 #include "helpers.hpp"
 #include "subgoal/baselines/q_cut.hpp"
+#include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/experiment.hpp"
+#include "subgoal/metrics.hpp"
 
 using namespace subgoal;
 using namespace subgoal::baselines;
+
+namespace {
+
+// Three 3x3 rooms in a row joined by one-cell doors at (2,4) and (2,8).
+constexpr std::string_view three_small_rooms_text =
+    "#############\n"
+    "#S..#...#...#\n"
+    "#...D...D...#\n"
+    "#...#...#..G#\n"
+    "#############\n";
+
+StateId state_at(const GridMap& map, int row, int col) { return *map.state_at({row, col}); }
+
+// Every move between free cells once (as test::feed_all_moves), plus `bumps` self-transitions
+// (wall bumps) at `bumper`, all in one episode started at the map's start.
+void feed_all_moves_with_bumps(SubgoalSource& source, StateId bumper, int bumps) {
+  const GridMap& map = source.map();
+  const int n = map.num_states();
+  std::vector<double> table(static_cast<std::size_t>(n * source.context().num_actions), 0.0);
+  const QTableView view{table.data(), n, source.context().num_actions, 0.1};
+  source.begin_episode(map.start(), view);
+  const int dr[4] = {-1, 1, 0, 0};
+  const int dc[4] = {0, 0, -1, 1};
+  for (StateId s = 0; s < n; ++s) {
+    for (int a = 0; a < 4; ++a) {
+      const Cell c = map.cell(s);
+      if (auto t = map.state_at({c.row + dr[a], c.col + dc[a]})) source.observe({s, a, -1.0, *t, false, false}, view);
+    }
+  }
+  for (int i = 0; i < bumps; ++i) source.observe({bumper, 0, -1.0, bumper, false, false}, view);
+  source.end_episode();
+}
+
+}  // namespace
 
 TEST_CASE("q-cut: corridor walked once, the cut nearest the start region") {
   const auto map = test::parse_map(test::corridor_text);
@@ -83,9 +121,152 @@ TEST_CASE("q-cut: the max flow equals a brute-force minimum cut") {
   }
 }
 
+TEST_CASE("q-cut: Segmented Q-Cut finds both doors of three rooms in a row, basic Q-Cut one") {
+  const auto map = test::parse_map(three_small_rooms_text);
+  const StateId door1 = state_at(*map, 2, 4);
+  const StateId door2 = state_at(*map, 2, 8);
+  // c(u -> v) = 1 / deg(u). Source region: the start and its two neighbours; sink region: the
+  // goal and its two neighbours. The arcs into either door cost 1/4 (their tails have four
+  // neighbours), everything else more; the cut nearest the source is the first door's.
+  QCutConfig basic_config;
+  basic_config.segmented = false;
+  QCutSource basic(test::context_for(map), basic_config);
+  test::feed_all_moves(basic);
+  CHECK(basic.subgoals() == SubgoalList{door1});
+  CHECK(basic.accepted_cuts().size() == 1);
+
+  QCutSource segmented(test::context_for(map));
+  test::feed_all_moves(segmented);
+  CHECK(segmented.subgoals() == SubgoalList{door1, door2});
+  const auto& cuts = segmented.accepted_cuts();
+  REQUIRE(cuts.size() == 2);
+  // The top cut (29 states: 9 | 20), quality 9 * 20 / (29 * 1/4).
+  CHECK(cuts[0].depth == 0);
+  CHECK(cuts[0].cut.value == doctest::Approx(0.25));
+  CHECK(cuts[0].quality == doctest::Approx(9.0 * 20.0 / (29.0 * 0.25)));
+  // The sink segment (door 1, the middle room, door 2, the last room: 20 states), from door 1
+  // and its neighbour (2,5) to the goal region: the arc (2,7) -> door 2, 1/4; 10 | 10 states.
+  CHECK(cuts[1].depth == 1);
+  REQUIRE(cuts[1].cut.cut.size() == 1);
+  CHECK(cuts[1].cut.cut[0].from == state_at(*map, 2, 7));
+  CHECK(cuts[1].cut.cut[0].to == door2);
+  CHECK(cuts[1].quality == doctest::Approx(10.0 * 10.0 / (20.0 * 0.25)));
+  CHECK(segmented.scores()[static_cast<std::size_t>(door2)] == doctest::Approx(0.25));
+  // Every other segment is an open 3x3 room (plus a door): its best cut's quality is below 10,
+  // so the recursion stops; a threshold of 0 accepts every cut of every segment.
+  QCutConfig permissive;
+  permissive.min_quality = 0.0;
+  QCutSource everything(test::context_for(map), permissive);
+  test::feed_all_moves(everything);
+  CHECK(everything.accepted_cuts().size() > 2);
+  for (const auto& accepted : everything.accepted_cuts()) {
+    if (accepted.depth > 0 && accepted.cut.cut.front().to != door2) CHECK(accepted.quality < 10.0);
+  }
+}
+
+TEST_CASE("q-cut: the segments of a cut are cut inside the segment only") {
+  // Real SARSA experience (four rooms, 30 episodes): every accepted cut lists observed arcs with
+  // their global capacities n(u -> v) / n(u) summing to its value, every sub-cut passed the
+  // quality test, and the subgoals are exactly the heads of the accepted cuts' arcs.
+  const auto map = std::make_shared<const GridMap>(load_benchmark_room("four-rooms"));
+  const auto experience = test::record_experience(map, 30, 5, 0.33, 0);
+  QCutSource source(test::context_for(map));
+  test::replay(source, experience);
+  const auto& cuts = source.accepted_cuts();
+  REQUIRE(!cuts.empty());
+  const TransitionCounts counts = test::counts_of(experience, map->num_states());
+  for (const auto& accepted : cuts) {
+    double listed = 0.0;
+    for (const auto& arc : accepted.cut.cut) {
+      listed += arc.weight;
+      CHECK(counts.count(arc.from, arc.to) > 0.0);
+      CHECK(arc.weight == counts.count(arc.from, arc.to) / counts.out_total(arc.from));
+    }
+    CHECK(listed == doctest::Approx(accepted.cut.value).epsilon(1e-12));
+    if (accepted.depth > 0) CHECK(accepted.quality >= source.config().min_quality);
+  }
+  // The subgoals are exactly the heads of the accepted cuts' arcs.
+  SubgoalList heads;
+  for (const auto& accepted : cuts) {
+    for (const auto& arc : accepted.cut.cut) heads.push_back(arc.to);
+  }
+  std::sort(heads.begin(), heads.end());
+  heads.erase(std::unique(heads.begin(), heads.end()), heads.end());
+  CHECK(source.subgoals() == heads);
+}
+
+TEST_CASE("q-cut: wall bumps at the door move the cut to the door's exit unless excluded") {
+  // Two small rooms, every move once, and 3 wall bumps at the door (state 9, two neighbours):
+  // with bumps counted c(9 -> 10) = 1 / (2 + 3) = 1/5 < c(8 -> 9) = 1/4, so the cut falls on the
+  // door's exit and the state past the door (10) is reported; without them c(9 -> 10) = 1/2.
+  const auto map = test::parse_map(test::small_two_rooms_text);
+  QCutConfig with;
+  with.segmented = false;
+  QCutSource counted(test::context_for(map), with);
+  feed_all_moves_with_bumps(counted, 9, 3);
+  CHECK(counted.last_cut().value == doctest::Approx(0.2));
+  CHECK(counted.subgoals() == SubgoalList{10});
+  QCutConfig without = with;
+  without.count_bumps = false;
+  QCutSource excluded(test::context_for(map), without);
+  feed_all_moves_with_bumps(excluded, 9, 3);
+  CHECK(excluded.last_cut().value == doctest::Approx(0.25));
+  CHECK(excluded.subgoals() == SubgoalList{9});
+  // Two bumps: 1/4 against 1/4, two minimum cuts; the one nearest the source (into the door).
+  QCutSource tie(test::context_for(map), with);
+  feed_all_moves_with_bumps(tie, 9, 2);
+  CHECK(tie.subgoals() == SubgoalList{9});
+}
+
 TEST_CASE("q-cut: parameters") {
   CHECK(QCutConfig::from_params({{"region-radius", "2"}, {"detect", "postprocess"}}).region_radius == 2);
+  CHECK_FALSE(QCutConfig::from_params({{"cuts", "basic"}}).segmented);
+  CHECK(QCutConfig::from_params({}).segmented);
+  CHECK(QCutConfig::from_params({{"min-quality", "3.5"}}).min_quality == 3.5);
+  CHECK_FALSE(QCutConfig::from_params({{"bumps", "exclude"}}).count_bumps);
+  CHECK_THROWS_AS(QCutConfig::from_params({{"cuts", "recursive"}}), ConfigError);
+  CHECK_THROWS_AS(QCutConfig::from_params({{"min-quality", "-1"}}), ConfigError);
+  CHECK_THROWS_AS(QCutConfig::from_params({{"bumps", "yes"}}), ConfigError);
   CHECK_THROWS_AS(QCutConfig::from_params({{"region-radius", "-1"}}), ConfigError);
   CHECK_THROWS_AS(QCutConfig::from_params({{"regionradius", "1"}}), ConfigError);
   CHECK_THROWS_AS(QCutConfig::from_params({{"detect", "otsu"}}), ConfigError);
+}
+
+TEST_SUITE("slow") {
+TEST_CASE("q-cut: Segmented Q-Cut's recall on four-rooms is above basic Q-Cut's") {
+  // Four-rooms at p = 0.33, 30 runs (seeds 1000-1029), 50 episodes, both forms on the same
+  // experience; recall at tolerance 1 after episode 50, 95% intervals must not overlap.
+  const auto map = std::make_shared<const GridMap>(load_benchmark_room("four-rooms"));
+  GridWorldConfig world;
+  world.slip = 0.33;
+  const GridWorld env(map, world);
+  const GroundTruth truth = GroundTruth::from(env);
+  std::vector<double> basic_recall;
+  std::vector<double> segmented_recall;
+  for (int run = 0; run < 30; ++run) {
+    const auto seed = static_cast<std::uint64_t>(1000 + run);
+    QCutConfig basic_config;
+    basic_config.segmented = false;
+    QCutSource basic(test::context_for(map, seed), basic_config);
+    QCutSource segmented(test::context_for(map, seed));
+    std::vector<SubgoalSource*> sources{&basic, &segmented};
+    Sarsa learner(env.num_states(), env.num_actions());
+    DetectionRunConfig config;
+    config.episodes = 50;
+    Rng rng(seed);
+    run_detection(env, learner, sources, config, rng);
+    auto recall = [&](const SubgoalSource& source) {
+      std::vector<Cell> cells;
+      for (StateId s : source.subgoals()) cells.push_back(map->cell(s));
+      return score_detection(cells, truth, 1).recall;
+    };
+    basic_recall.push_back(recall(basic));
+    segmented_recall.push_back(recall(segmented));
+  }
+  const Interval b = mean_interval(basic_recall);
+  const Interval s = mean_interval(segmented_recall);
+  MESSAGE("four-rooms p = 0.33, recall@1: basic " << b.mean << " [" << b.lo << ", " << b.hi << "], segmented "
+                                                  << s.mean << " [" << s.lo << ", " << s.hi << "]");
+  CHECK(s.lo > b.hi);
+}
 }

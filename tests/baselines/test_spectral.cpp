@@ -31,10 +31,11 @@ CompactGraph observed_graph(std::string_view text, int episodes, std::uint64_t s
   return induced_subgraph(all, largest_component(all));
 }
 
-// Dense and iterative agree: eigenvalues to 1e-9 (relative), vectors up to sign to 1e-7.
-void check_methods_agree(const CompactGraph& g, int count, LaplacianKind kind) {
+// Dense and iterative (or Spectra) agree: eigenvalues to 1e-9 (relative), vectors up to sign to 1e-7.
+void check_methods_agree(const CompactGraph& g, int count, LaplacianKind kind,
+                         EigenMethod method = EigenMethod::iterative) {
   const EigenPairs dense = laplacian_eigenpairs(g, count, kind, EigenMethod::dense);
-  const EigenPairs iterative = laplacian_eigenpairs(g, count, kind, EigenMethod::iterative);
+  const EigenPairs iterative = laplacian_eigenpairs(g, count, kind, method);
   INFO("n = " << g.num_vertices() << ", iterations " << iterative.iterations);
   CHECK(iterative.iterations > 0);
   for (int i = 0; i < count; ++i) {
@@ -93,6 +94,52 @@ TEST_CASE("spectral: dense and iterative agree on observed graphs") {
   for (LaplacianKind kind : {LaplacianKind::unnormalized, LaplacianKind::normalized}) {
     check_methods_agree(rooms, 4, kind);
     check_methods_agree(grid, 4, kind);
+    check_methods_agree(rooms, 4, kind, EigenMethod::spectra);
+    check_methods_agree(grid, 4, kind, EigenMethod::spectra);
+  }
+}
+
+TEST_CASE("spectral: repeated eigenvalues get the same basis from every solver") {
+  // A 7 x 7 open grid (every move once): L's lambda_2 = lambda_3 (the two axes), and further
+  // repeated pairs. The canonical basis depends on the eigenspace only, so dense, iterative and
+  // Spectra vectors agree entry by entry (not only up to rotation), with the same signs.
+  std::vector<StateId> states;
+  std::vector<WeightedEdge> edges;
+  const int side = 7;
+  for (int r = 0; r < side; ++r) {
+    for (int c = 0; c < side; ++c) {
+      const int v = r * side + c;
+      states.push_back(v);
+      if (c + 1 < side) edges.push_back({v, v + 1, 1.0});
+      if (r + 1 < side) edges.push_back({v, v + side, 1.0});
+    }
+  }
+  const CompactGraph grid = make_compact_graph(side * side, states, edges, GraphKind::undirected);
+  for (LaplacianKind kind : {LaplacianKind::unnormalized, LaplacianKind::normalized}) {
+    const EigenPairs dense = canonical_laplacian_eigenpairs(grid, 5, kind, EigenMethod::dense);
+    CHECK(dense.values[1] - dense.values[0] < 1e-12);  // lambda_2 = lambda_3
+    // The plain solvers return some rotation of the pair; the canonical one's first vector has its
+    // largest entry at the pivot, the lowest-index state of largest projector diagonal.
+    for (EigenMethod method : {EigenMethod::iterative, EigenMethod::spectra}) {
+      const EigenPairs other = canonical_laplacian_eigenpairs(grid, 5, kind, method);
+      for (int i = 0; i < 5; ++i) {
+        INFO("kind " << static_cast<int>(kind) << ", method " << static_cast<int>(method) << ", vector " << i);
+        CHECK((dense.vectors.col(i) - other.vectors.col(i)).cwiseAbs().maxCoeff() < 1e-7);
+        CHECK(other.values[i] == doctest::Approx(dense.values[i]).epsilon(1e-9));
+      }
+    }
+    // Still eigenvectors, orthonormal.
+    const Eigen::MatrixXd gram = dense.vectors.transpose() * dense.vectors;
+    CHECK((gram - Eigen::MatrixXd::Identity(5, 5)).cwiseAbs().maxCoeff() < 1e-10);
+  }
+}
+
+TEST_CASE("spectral: Spectra reproduces the path-graph spectrum") {
+  const int n = 30;
+  const CompactGraph g = path_graph(n);
+  const EigenPairs pairs = laplacian_eigenpairs(g, 3, LaplacianKind::unnormalized, EigenMethod::spectra);
+  for (int k = 1; k <= 3; ++k) {
+    CHECK(pairs.values[k - 1] == doctest::Approx(2.0 - 2.0 * std::cos(std::numbers::pi * k / n)).epsilon(1e-10));
   }
 }
 

@@ -45,6 +45,9 @@ struct LaplacianOptionsConfig {
   /// `laplacian`: unnormalized (covering default) or normalized (eigenoptions default).
   LaplacianKind laplacian = LaplacianKind::unnormalized;
   DetectRule detect = DetectRule::native;
+  /// The eigen-solver (not a parameter key: the subgoals do not depend on it, see
+  /// `canonical_laplacian_eigenpairs`; tests set it to compare the solvers).
+  EigenMethod method = EigenMethod::automatic;
   PostprocessConfig postprocess{};
   void validate() const;
   /// Reads the family's keys and the post-processing keys; rejects unknown keys.

@@ -37,10 +37,20 @@ namespace subgoal::baselines {
 /// Parameters of the Q-cut source.
 struct QCutConfig {
   int region_radius = 1;  ///< `region-radius`, hops around the start and the sink, [0, 1000]
+  /// `cuts=segmented` (default): Segmented Q-Cut, the segments of every accepted cut are cut
+  /// again; `cuts=basic`: the single cut between the start and the sink region.
+  bool segmented = true;
+  /// `min-quality`: a sub-cut of Segmented Q-Cut is accepted when its size-normalised ratio cut
+  /// |S| |T| / (n c(S, T)) is at least this, [0, 1e9] (the top cut is always kept).
+  double min_quality = 10.0;
+  /// `bumps=include` (default): n(u) counts wall bumps (u -> u), so the capacities are the
+  /// empirical P(v | u); `bumps=exclude`: n(u) counts only the moves that left u.
+  bool count_bumps = true;
   DetectRule detect = DetectRule::native;  ///< `detect`
   PostprocessConfig postprocess{};
   void validate() const;
-  /// Reads `region-radius`, `detect` and the post-processing keys; rejects unknown keys.
+  /// Reads `region-radius`, `cuts`, `min-quality`, `bumps`, `detect` and the post-processing
+  /// keys; rejects unknown keys.
   static QCutConfig from_params(const ParamMap& params);
 };
 
@@ -51,10 +61,31 @@ struct CutResult {
   double value = 0.0;                ///< max-flow value = sum of cut capacities
 };
 
+/// How `minimum_cut` builds its capacity graph.
+struct CutOptions {
+  bool count_bumps = true;  ///< n(u) includes the self-transitions u -> u (wall bumps)
+  /// When non-empty (indexed by state id), only states with a non-zero entry and the arcs between
+  /// them form the graph (a segment of Segmented Q-Cut); capacities keep the global n(u).
+  std::span<const unsigned char> within{};
+};
+
 /// Minimum cut between two disjoint, non-empty state sets on the directed capacity graph of
-/// `counts` (capacities n(u->v)/n(u)). Sets must contain only visited states.
+/// `counts` (capacities n(u->v)/n(u)). Sets must contain only visited states (inside the
+/// segment when `options.within` is given).
 CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> sources,
-                      std::span<const StateId> sinks);
+                      std::span<const StateId> sinks, const CutOptions& options = {});
+
+/// Segmented Q-Cut's quality of a cut of a segment of `segment_size` states:
+/// |S| |T| / (segment_size * value), Menache et al.'s ratio cut |S| |T| / c(S, T) divided by the
+/// segment's size (0 when a side is empty, infinity for a zero-capacity cut).
+double normalised_quality(const CutResult& cut, int segment_size);
+
+/// One accepted cut of Segmented Q-Cut.
+struct AcceptedCut {
+  CutResult cut;
+  int depth = 0;         ///< 0 for the top cut, d for a cut of a depth-(d-1) cut's segment
+  double quality = 0.0;  ///< normalised_quality of the cut within its segment
+};
 
 class QCutSource final : public SubgoalSource {
  public:
@@ -64,6 +95,9 @@ class QCutSource final : public SubgoalSource {
   const CutResult& last_cut() const noexcept { return cut_; }
   /// Menache et al.'s ratio cut of the last cut: value / (|S| |T|) (0 when undefined).
   double ratio_cut() const noexcept { return ratio_cut_; }
+  /// Every accepted cut of the last episode, the top cut first, then depth-first (source
+  /// segment before sink segment); only the top cut with `cuts=basic`.
+  const std::vector<AcceptedCut>& accepted_cuts() const noexcept { return cuts_; }
 
  private:
   void do_begin_episode(StateId start, const QTableView& learner) override;
@@ -73,12 +107,17 @@ class QCutSource final : public SubgoalSource {
   Detection do_detect() const override;
   std::vector<NamedMap> do_diagnostics() const override;
   void do_reset() override;
+  void segment(const CompactGraph& hops_graph, const std::vector<unsigned char>& parent, const CutResult& cut,
+               std::span<const StateId> sources, std::span<const StateId> sinks, int depth);
+  void cut_segment(const CompactGraph& hops_graph, const std::vector<unsigned char>& within,
+                   std::vector<StateId> sources, std::vector<StateId> sinks, int depth);
 
   QCutConfig config_;
   TransitionCounts counts_;
   std::vector<unsigned char> is_start_;
   std::vector<double> scores_;
   CutResult cut_;
+  std::vector<AcceptedCut> cuts_;
   double ratio_cut_ = 0.0;
 };
 

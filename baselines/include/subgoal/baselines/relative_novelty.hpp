@@ -12,12 +12,17 @@
 /// - relative novelty of the visit at time i, for l <= i <= T - l + 1 (l = `lag`):
 ///   RN_i = (sum_{j=i}^{i+l-1} nu_j) / (sum_{j=i-l}^{i-1} nu_j), the novelty of the forward window
 ///   (the state itself and the l - 1 after it) over that of the l states before it.
-/// Each visit with a complete window adds one RN score to its state. A target (access state) is
-/// a state whose RN scores are often high: score(s) = (number of RN scores of s above
-/// `threshold`) / (number of RN scores of s), for states with at least `min-scores` of them, else
-/// 0 (our reading of the paper's decision rule on the RN-score distribution; the fixed
-/// acceptance fraction is replaced by the shared Otsu + NMS).
-/// Cost O(1) per step; O(T) per episode.
+/// Each visit with a complete window adds one RN score to its state; k(s) of the n(s) scores of s
+/// are "high" (above `threshold`). Decision rule, `rule=likelihood-ratio` (default, the paper's):
+/// the high scores are modelled as binomial, with probability p_t (`p-target`) at targets and
+/// p_n (`p-nontarget`) elsewhere, and s is a target when the likelihood ratio exceeds lambda:
+///   ln LR(s) = k ln(p_t / p_n) + (n - k) ln((1 - p_t) / (1 - p_n)) > ln lambda,
+/// i.e. k / n > (ln(lambda) / n + ln((1 - p_n) / (1 - p_t))) / (ln(p_t / p_n) + ln((1 - p_n) / (1 - p_t))),
+/// a fraction threshold that shrinks towards a constant as n grows. score(s) = 1 / (1 + lambda /
+/// LR(s)), the posterior probability of "target" when lambda is the prior odds of a non-target
+/// (0 for states without RN scores); subgoals = every s with ln LR(s) > ln lambda. `rule=fraction` (the library's former
+/// rule): score(s) = k / n for states with at least `min-scores` scores, else 0, subgoals by the
+/// shared Otsu + NMS. Cost O(1) per step; O(T) per episode.
 
 #include <vector>
 
@@ -26,20 +31,38 @@
 namespace subgoal::baselines {
 
 /// Parameters of the relative-novelty source.
+/// The decision rule that turns a state's RN scores into "target or not".
+enum class RelativeNoveltyRule {
+  likelihood_ratio,  ///< `rule=likelihood-ratio`: Simsek & Barto's binomial likelihood-ratio test
+  fraction,          ///< `rule=fraction`: fraction of high scores, then Otsu + NMS
+};
+
 struct RelativeNoveltyConfig {
   int lag = 7;             ///< `lag`: window length l (the paper's value), [1, 10000]
   double threshold = 2.0;  ///< `threshold`: an RN score above this is "high", [0, 1e6]
-  int min_scores = 5;      ///< `min-scores`: RN scores a state needs before it is scored, [1, 1e6]
+  int min_scores = 5;      ///< `min-scores` (`rule=fraction`): RN scores a state needs before it is scored, [1, 1e6]
+  RelativeNoveltyRule rule = RelativeNoveltyRule::likelihood_ratio;  ///< `rule`
+  double p_target = 0.016;    ///< `p-target`: P(RN score high | target), (0, 1), > p-nontarget
+  double p_nontarget = 0.004; ///< `p-nontarget`: P(RN score high | non-target), (0, 1)
+  double lambda = 68.0;       ///< `lambda`: the likelihood ratio a target must exceed (prior odds x costs), [1e-12, 1e12]
   bool run_memory = false; ///< `memory=run`: novelty counts over the run instead of per episode
   PostprocessConfig postprocess{};
   void validate() const;
-  /// Reads `lag`, `threshold`, `min-scores`, `memory` and the post-processing keys.
+  /// Reads `lag`, `threshold`, `min-scores`, `memory`, `rule`, `p-target`, `p-nontarget`,
+  /// `lambda` and the post-processing keys.
   static RelativeNoveltyConfig from_params(const ParamMap& params);
 };
 
 /// The RN scores of one trajectory given per-time novelty values (see the file comment): entry i
 /// of the result belongs to time lag + i. Empty when the trajectory is shorter than 2 lag.
 std::vector<double> relative_novelty_scores(std::span<const double> novelty, int lag);
+
+/// ln LR(s) - ln lambda for k = `high` of n = `total` high scores (see the file comment):
+/// positive exactly when the likelihood-ratio rule classifies the state as a target.
+double relative_novelty_log_likelihood_ratio(double high, double total, const RelativeNoveltyConfig& config);
+
+/// The fraction k / n above which the likelihood-ratio rule says "target", for n = `total` scores.
+double relative_novelty_fraction_threshold(double total, const RelativeNoveltyConfig& config);
 
 class RelativeNoveltySource final : public SubgoalSource {
  public:
@@ -54,6 +77,7 @@ class RelativeNoveltySource final : public SubgoalSource {
   void do_observe(const Transition& t, const QTableView& learner) override;
   void do_end_episode() override;
   std::span<const double> do_scores() const override { return scores_; }
+  Detection do_detect() const override;
   std::vector<NamedMap> do_diagnostics() const override;
   void do_reset() override;
   void visit(StateId s);
@@ -66,6 +90,7 @@ class RelativeNoveltySource final : public SubgoalSource {
   std::vector<double> total_;
   std::vector<double> high_;
   std::vector<double> scores_;
+  std::vector<double> log_ratio_;  // ln LR - ln lambda (likelihood-ratio rule)
 };
 
 }  // namespace subgoal::baselines

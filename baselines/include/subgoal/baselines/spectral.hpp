@@ -24,7 +24,17 @@ enum class EigenMethod {
   automatic,  ///< dense for small graphs (n <= dense_limit), iterative otherwise
   dense,      ///< Eigen::SelfAdjointEigenSolver on the dense matrix: O(n^3) time, O(n^2) memory
   iterative,  ///< shift-invert block subspace iteration with a sparse LDL^T factorisation
+  spectra,    ///< Spectra's shift-invert Lanczos (SymEigsShiftSolver, sparse LU), tolerance 1e-13
 };
+
+/// Two eigenvalues tie when they differ by at most this times the spectral bound (2 max degree
+/// for L, 2 for L_sym): far above what either solver's rounding leaves (about 1e-13 of the bound
+/// on the benchmark rooms), far below the gaps of eigenvalues that are distinct by structure.
+inline constexpr double eigenvalue_tie_tolerance = 1e-8;
+/// Two eigenvector entries (or two diagonal entries of a spectral projector) tie when they differ
+/// by at most this relative to the largest magnitude; above the iterative solvers' eigenvector
+/// error (residual / eigen-gap, about 1e-8) on the benchmark rooms.
+inline constexpr double eigenvector_tie_tolerance = 1e-6;
 
 /// Graphs up to this many vertices are solved densely by EigenMethod::automatic.
 inline constexpr int dense_limit = 24;
@@ -57,6 +67,21 @@ struct EigenPairs {
 /// whatever the method converges to.
 EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianKind kind,
                                 EigenMethod method = EigenMethod::automatic);
+
+/// `laplacian_eigenpairs` with ties decided the same way whatever the solver, so that the states
+/// derived from the vectors do not depend on the method or on the last bit:
+/// - eigenvalues within `eigenvalue_tie_tolerance` (relative to the spectral bound) form a
+///   cluster (a repeated eigenvalue); its eigenspace, not the basis a solver happened to return,
+///   decides: the cluster's vectors are replaced by pivoted Gram-Schmidt on the columns of the
+///   spectral projector P = V V^T (pivot: the largest remaining diagonal entry, lowest index among
+///   ties), a basis that depends only on the eigenspace. A cluster the `count`-th pair belongs
+///   to is solved for whole (a few extra pairs are computed);
+/// - signs: the entry of largest magnitude is positive, entries within
+///   `eigenvector_tie_tolerance` of it count as equal (lowest index decides).
+/// Cost: one solve for count + 2 pairs (more when a cluster straddles the end), plus O(n m^2) per
+/// cluster of size m.
+EigenPairs canonical_laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianKind kind,
+                                          EigenMethod method = EigenMethod::automatic);
 
 /// The weighted degrees D = W 1 of an undirected compact graph.
 Eigen::VectorXd weighted_degrees(const CompactGraph& graph);
