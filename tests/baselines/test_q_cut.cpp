@@ -165,26 +165,31 @@ TEST_CASE("q-cut: Segmented Q-Cut finds both doors of three rooms in a row, basi
 }
 
 TEST_CASE("q-cut: the segments of a cut are cut inside the segment only") {
-  // Real SARSA experience (four rooms, 30 episodes): every accepted cut lists observed arcs with
+  // Real SARSA experience (four rooms, 50 episodes): every accepted cut lists observed arcs with
   // their global capacities n(u -> v) / n(u) summing to its value, every sub-cut passed the
   // quality test, and the subgoals are exactly the heads of the accepted cuts' arcs.
   const auto map = std::make_shared<const GridMap>(load_benchmark_room("four-rooms"));
-  const auto experience = test::record_experience(map, 30, 5, 0.33, 0);
+  const auto experience = test::record_experience(map, 50, 1, 0.33, 0);
   QCutSource source(test::context_for(map));
   test::replay(source, experience);
   const auto& cuts = source.accepted_cuts();
   REQUIRE(!cuts.empty());
   const TransitionCounts counts = test::counts_of(experience, map->num_states());
+  int arcs_checked = 0;
   for (const auto& accepted : cuts) {
     double listed = 0.0;
     for (const auto& arc : accepted.cut.cut) {
       listed += arc.weight;
       CHECK(counts.count(arc.from, arc.to) > 0.0);
-      CHECK(arc.weight == counts.count(arc.from, arc.to) / counts.out_total(arc.from));
+      // Default bumps=exclude: n(u) counts the moves that left u.
+      CHECK(arc.weight == counts.count(arc.from, arc.to) / (counts.out_total(arc.from) - counts.self_count(arc.from)));
+      ++arcs_checked;
     }
     CHECK(listed == doctest::Approx(accepted.cut.value).epsilon(1e-12));
     if (accepted.depth > 0) CHECK(accepted.quality >= source.config().min_quality);
   }
+  CHECK(cuts.size() >= 2);
+  CHECK(arcs_checked >= 2);
   // The subgoals are exactly the heads of the accepted cuts' arcs.
   SubgoalList heads;
   for (const auto& accepted : cuts) {
@@ -202,6 +207,7 @@ TEST_CASE("q-cut: wall bumps at the door move the cut to the door's exit unless 
   const auto map = test::parse_map(test::small_two_rooms_text);
   QCutConfig with;
   with.segmented = false;
+  with.count_bumps = true;
   QCutSource counted(test::context_for(map), with);
   feed_all_moves_with_bumps(counted, 9, 3);
   CHECK(counted.last_cut().value == doctest::Approx(0.2));

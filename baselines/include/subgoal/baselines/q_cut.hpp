@@ -45,7 +45,7 @@ struct QCutConfig {
   double min_quality = 10.0;
   /// `bumps=include` (default): n(u) counts wall bumps (u -> u), so the capacities are the
   /// empirical P(v | u); `bumps=exclude`: n(u) counts only the moves that left u.
-  bool count_bumps = true;
+  bool count_bumps = false;
   DetectRule detect = DetectRule::native;  ///< `detect`
   PostprocessConfig postprocess{};
   void validate() const;
