@@ -211,7 +211,7 @@ EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianK
   if (graph.kind != GraphKind::undirected) throw std::invalid_argument("laplacian_eigenpairs: graph must be undirected");
   if (count < 1 || n < count + 1) throw std::invalid_argument("laplacian_eigenpairs: need at least count + 1 vertices");
   const Problem problem = build_problem(graph, kind);
-  if (method == EigenMethod::automatic) method = n <= dense_limit ? EigenMethod::dense : EigenMethod::iterative;
+  if (method == EigenMethod::automatic) method = n <= dense_limit ? EigenMethod::dense : EigenMethod::spectra;
   // The iterative method needs a block of count + 1 vectors besides the trivial one.
   if (method == EigenMethod::iterative && n < count + 3) method = EigenMethod::dense;
   EigenPairs out;

@@ -21,7 +21,7 @@ enum class LaplacianKind { unnormalized, normalized };
 
 /// How the eigenpairs are computed.
 enum class EigenMethod {
-  automatic,  ///< dense for small graphs (n <= dense_limit), iterative otherwise
+  automatic,  ///< dense for small graphs (n <= dense_limit), Spectra otherwise
   dense,      ///< Eigen::SelfAdjointEigenSolver on the dense matrix: O(n^3) time, O(n^2) memory
   iterative,  ///< shift-invert block subspace iteration with a sparse LDL^T factorisation
   spectra,    ///< Spectra's shift-invert Lanczos (SymEigsShiftSolver, sparse LU), tolerance 1e-13
@@ -36,7 +36,11 @@ inline constexpr double eigenvalue_tie_tolerance = 1e-8;
 /// error (residual / eigen-gap, about 1e-8) on the benchmark rooms.
 inline constexpr double eigenvector_tie_tolerance = 1e-6;
 
-/// Graphs up to this many vertices are solved densely by EigenMethod::automatic.
+/// Graphs up to this many vertices are solved densely by EigenMethod::automatic. Larger ones go
+/// to Spectra (Debian libspectra-dev, header-only): on every built-in room it gives the same
+/// subgoals as the dense solver and the hand-written subspace iteration (tests), and `subgoal
+/// compare` wrote identical l-cut, covering-options and eigenoptions results with either iterative
+/// solver (see docs/sources/README.md); the subspace iteration stays as the differential reference.
 inline constexpr int dense_limit = 24;
 
 /// The `count` smallest non-trivial eigenpairs.
