@@ -85,7 +85,8 @@ std::vector<int> segment_hops(const CompactGraph& graph, const std::vector<unsig
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const int u = queue[head];
     for (int v : graph.neighbours(u)) {
-      if (hops[static_cast<std::size_t>(v)] >= 0 || within[static_cast<std::size_t>(graph.states[static_cast<std::size_t>(v)])] == 0) continue;
+      const StateId sv = graph.states[static_cast<std::size_t>(v)];
+      if (hops[static_cast<std::size_t>(v)] >= 0 || within[static_cast<std::size_t>(sv)] == 0) continue;
       hops[static_cast<std::size_t>(v)] = hops[static_cast<std::size_t>(u)] + 1;
       queue.push_back(v);
     }

@@ -18,11 +18,13 @@
 /// v -> u was seen), restricted to its largest connected component; recomputed each episode.
 /// Scores: covering, |f(s)| / max |f| of the first Fiedler vector; eigenoptions, max_i |e_i(s)| /
 /// max |e_i|; 0 outside the component. `detect=native` (default) reports the extremes; with
-/// `detect=postprocess` Otsu + NMS run on the scores instead. Extremes: the lowest state id
-/// among equal values. These subgoals are peripheral states by construction (the papers aim at
-/// exploration, not bottlenecks); the family is included so its behaviour is measured.
+/// `detect=postprocess` Otsu + NMS run on the scores instead. Ties: extremes within a relative
+/// eigenvector_tie_tolerance are equal (lowest state id wins), repeated eigenvalues get the
+/// canonical basis of `canonical_laplacian_eigenpairs`, so the subgoals do not depend on the
+/// solver. These subgoals are peripheral states by construction (the papers aim at exploration,
+/// not bottlenecks); the family is included so its behaviour is measured.
 /// Cost per episode: `options` (resp. one) eigen-solves, dense O(n^3) for n <= dense_limit, else
-/// the sparse iterative solver of spectral.hpp; O(out-degree) per step.
+/// Spectra's shift-invert Lanczos (spectral.hpp); O(out-degree) per step.
 
 #include <utility>
 #include <vector>

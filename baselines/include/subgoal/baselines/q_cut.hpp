@@ -6,12 +6,12 @@
 /// subgoals ("the bottleneck states through which the flow from the start region must pass").
 ///
 /// Graph (section 3 of the paper): vertices = observed states, arc u -> v with capacity
-/// c(u, v) = n(u -> v) / n(u), n(u) = all transitions observed out of u (wall bumps included:
-/// the capacity is the estimated P(v | u) under the agent's behaviour).
+/// c(u, v) = n(u -> v) / n(u), n(u) = the moves observed out of u that left it (`bumps=exclude`,
+/// default, our choice) or all transitions out of u, wall bumps included (`bumps=include`).
 /// Source = the start region: every observed episode start and the observed states within
 /// `region-radius` hops of one (undirected hops). Sink = the goal region: the goal once it has
-/// been reached, before that the observed state farthest from the start region (most visits,
-/// then lowest id, among equally far ones), plus the states within `region-radius` hops of it
+/// been reached, before that the observed state farthest from the start region (most transitions
+/// out of it, then lowest id, among equally far ones), plus the states within `region-radius` hops of it
 /// that are not in the source region. Regions are tied to a super-source / super-sink with
 /// capacity n + 1 (more than any cut).
 /// The max flow is Boost.Graph's `boykov_kolmogorov_max_flow`; the source side S of the
@@ -23,8 +23,14 @@
 /// Scores: score(v) = sum of the capacities of the cut arcs u -> v entering v (v on the sink
 /// side). `detect=native` (default): the subgoals are every v with a positive score (the cut's
 /// entry states), sorted; `detect=postprocess`: Otsu + NMS over the scores like other sources.
-/// Menache et al.'s ratio-cut quality, cut / (|S| |T|), is reported by `ratio_cut()` but not
-/// thresholded (our choice: every run gets its best cut).
+/// Segmented Q-Cut (`cuts=segmented`, default; the paper's extension for several bottlenecks):
+/// the two segments of every accepted cut are cut again inside themselves - the source segment
+/// from the parent's sources to the cut arcs' tails, the sink segment from the cut arcs' heads to
+/// the parent's sinks (our reading) - and a sub-cut is accepted when its size-normalised ratio
+/// cut |S| |T| / (n c(S, T)) is at least `min-quality` (the paper's ratio cut divided by the
+/// segment size n: our normalisation); the top cut is always kept. Scores and subgoals are over
+/// all accepted cuts. `cuts=basic`: the top cut only, its ratio cut value / (|S| |T|) reported by
+/// `ratio_cut()` but not thresholded (every run gets its best cut).
 
 #include <vector>
 
