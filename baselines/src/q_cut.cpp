@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <array>
-#include <string>
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "subgoal/error.hpp"
 
@@ -102,16 +102,14 @@ std::vector<int> segment_hops(const CompactGraph& graph, const std::vector<unsig
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> sources,
-                      std::span<const StateId> sinks, const CutOptions& options) {
+CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> sources, std::span<const StateId> sinks,
+                      const CutOptions& options) {
   const CompactGraph graph = compact_graph(counts, GraphKind::directed);
   // n(u): every transition out of u, or (bumps excluded) those that left u.
   auto out_total = [&](StateId s) {
     return options.count_bumps ? counts.out_total(s) : counts.out_total(s) - counts.self_count(s);
   };
-  auto inside = [&](StateId s) {
-    return options.within.empty() || options.within[static_cast<std::size_t>(s)] != 0;
-  };
+  auto inside = [&](StateId s) { return options.within.empty() || options.within[static_cast<std::size_t>(s)] != 0; };
   const int n = graph.num_vertices();
   const auto super_source = static_cast<std::size_t>(n);
   const auto super_sink = static_cast<std::size_t>(n + 1);
@@ -146,16 +144,16 @@ CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> s
     const int v = graph.vertex_of[static_cast<std::size_t>(s)];
     if (v < 0) throw std::invalid_argument("minimum_cut: sink state never visited");
     if (!inside(s)) throw std::invalid_argument("minimum_cut: sink state outside the segment");
-    if (in_source[static_cast<std::size_t>(v)] != 0) throw std::invalid_argument("minimum_cut: source and sink overlap");
+    if (in_source[static_cast<std::size_t>(v)] != 0)
+      throw std::invalid_argument("minimum_cut: source and sink overlap");
     add_arc_pair(g, static_cast<std::size_t>(v), super_sink, big, 0.0);
   }
 
   CutResult result;
   result.value = boost::boykov_kolmogorov_max_flow(
-      g, boost::get(&EdgeProps::capacity, g), boost::get(&EdgeProps::residual, g),
-      boost::get(&EdgeProps::reverse, g), boost::get(&VertexProps::predecessor, g),
-      boost::get(&VertexProps::color, g), boost::get(&VertexProps::distance, g),
-      boost::get(boost::vertex_index, g), super_source, super_sink);
+      g, boost::get(&EdgeProps::capacity, g), boost::get(&EdgeProps::residual, g), boost::get(&EdgeProps::reverse, g),
+      boost::get(&VertexProps::predecessor, g), boost::get(&VertexProps::color, g),
+      boost::get(&VertexProps::distance, g), boost::get(boost::vertex_index, g), super_source, super_sink);
 
   // S = vertices reachable from the super-source through arcs with residual capacity left
   // (the minimum cut closest to the source); a tolerance absorbs rounding in the flow sums.
@@ -279,9 +277,8 @@ void QCutSource::do_end_episode() {
 // each between its own terminals, and a sub-cut is kept only when its quality passes the test;
 // a rejected (or impossible) cut ends that branch. Every segment is strictly smaller than its
 // parent (both sides of a cut are non-empty), so the recursion ends.
-void QCutSource::segment(const CompactGraph& hops_graph, const std::vector<unsigned char>& parent,
-                         const CutResult& cut, std::span<const StateId> sources, std::span<const StateId> sinks,
-                         int depth) {
+void QCutSource::segment(const CompactGraph& hops_graph, const std::vector<unsigned char>& parent, const CutResult& cut,
+                         std::span<const StateId> sources, std::span<const StateId> sinks, int depth) {
   std::vector<unsigned char> source_segment(parent.size(), 0);
   for (StateId s : cut.source_side) source_segment[static_cast<std::size_t>(s)] = 1;
   std::vector<unsigned char> sink_segment = parent;

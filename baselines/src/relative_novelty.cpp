@@ -17,8 +17,8 @@ void RelativeNoveltyConfig::validate() const {
   require_in_range("p-nontarget", p_nontarget, 1e-6, 1.0 - 1e-6);
   require_in_range("lambda", lambda, 1e-12, 1e12);
   if (!(p_target > p_nontarget)) {
-    throw ConfigError("p-target", "must be greater than p-nontarget (got " + std::to_string(p_target) +
-                                      " and " + std::to_string(p_nontarget) + ")");
+    throw ConfigError("p-target", "must be greater than p-nontarget (got " + std::to_string(p_target) + " and " +
+                                      std::to_string(p_nontarget) + ")");
   }
   postprocess.validate();
 }
@@ -33,7 +33,7 @@ RelativeNoveltyConfig RelativeNoveltyConfig::from_params(const ParamMap& params)
   config.run_memory = reader.choice("memory", "episode", memories) == "run";
   static constexpr std::array<std::string_view, 2> rules{"likelihood-ratio", "fraction"};
   config.rule = reader.choice("rule", "likelihood-ratio", rules) == "fraction" ? RelativeNoveltyRule::fraction
-                                                                              : RelativeNoveltyRule::likelihood_ratio;
+                                                                               : RelativeNoveltyRule::likelihood_ratio;
   config.p_target = reader.real("p-target", config.p_target, 1e-6, 1.0 - 1e-6);
   config.p_nontarget = reader.real("p-nontarget", config.p_nontarget, 1e-6, 1.0 - 1e-6);
   config.lambda = reader.real("lambda", config.lambda, 1e-12, 1e12);

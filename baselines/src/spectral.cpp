@@ -1,11 +1,11 @@
 #include "subgoal/baselines/spectral.hpp"
 
+#include <Spectra/MatOp/SparseSymShiftSolve.h>
+#include <Spectra/SymEigsShiftSolver.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
-#include <Spectra/MatOp/SparseSymShiftSolve.h>
-#include <Spectra/SymEigsShiftSolver.h>
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -148,7 +148,8 @@ EigenPairs solve_spectra(const Problem& p, int count, double shift) {
   Spectra::SymEigsShiftSolver<Spectra::SparseSymShiftSolve<double>> eigs(op, nev, ncv, -shift);
   eigs.init();  // Spectra's fixed-seed start vector: deterministic
   eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-13, Spectra::SortRule::SmallestAlge);
-  if (eigs.info() != Spectra::CompInfo::Successful) throw std::runtime_error("laplacian_eigenpairs: Spectra did not converge");
+  if (eigs.info() != Spectra::CompInfo::Successful)
+    throw std::runtime_error("laplacian_eigenpairs: Spectra did not converge");
   Eigen::VectorXd values = eigs.eigenvalues();
   Eigen::MatrixXd vectors = eigs.eigenvectors();
   std::vector<Eigen::Index> order(static_cast<std::size_t>(values.size()));
@@ -208,7 +209,8 @@ Eigen::VectorXd weighted_degrees(const CompactGraph& graph) {
 
 EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianKind kind, EigenMethod method) {
   const int n = graph.num_vertices();
-  if (graph.kind != GraphKind::undirected) throw std::invalid_argument("laplacian_eigenpairs: graph must be undirected");
+  if (graph.kind != GraphKind::undirected)
+    throw std::invalid_argument("laplacian_eigenpairs: graph must be undirected");
   if (count < 1 || n < count + 1) throw std::invalid_argument("laplacian_eigenpairs: need at least count + 1 vertices");
   const Problem problem = build_problem(graph, kind);
   if (method == EigenMethod::automatic) method = n <= dense_limit ? EigenMethod::dense : EigenMethod::spectra;
@@ -218,7 +220,8 @@ EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianK
   if (method == EigenMethod::dense) {
     out = solve_dense(problem, count);
   } else if (method == EigenMethod::spectra) {
-    out = solve_spectra(problem, count, kind == LaplacianKind::unnormalized ? 1e-3 * problem.m.diagonal().mean() : 1e-3);
+    out =
+        solve_spectra(problem, count, kind == LaplacianKind::unnormalized ? 1e-3 * problem.m.diagonal().mean() : 1e-3);
   } else {
     // sigma small against lambda_2 keeps the convergence ratio (lambda_i + s)/(lambda_b+1 + s) low;
     // the trivial direction, amplified by 1/sigma, is projected out after every solve.
@@ -234,7 +237,8 @@ EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianK
   return out;
 }
 
-EigenPairs canonical_laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianKind kind, EigenMethod method) {
+EigenPairs canonical_laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianKind kind,
+                                          EigenMethod method) {
   const int n = graph.num_vertices();
   if (count < 1 || n < count + 1) throw std::invalid_argument("laplacian_eigenpairs: need at least count + 1 vertices");
   const double bound = kind == LaplacianKind::unnormalized ? 2.0 * weighted_degrees(graph).maxCoeff() : 2.0;

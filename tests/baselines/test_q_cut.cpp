@@ -239,40 +239,40 @@ TEST_CASE("q-cut: parameters") {
 }
 
 TEST_SUITE("slow") {
-TEST_CASE("q-cut: Segmented Q-Cut's recall on four-rooms is above basic Q-Cut's") {
-  // Four-rooms at p = 0.33, 30 runs (seeds 1000-1029), 50 episodes, both forms on the same
-  // experience; recall at tolerance 1 after episode 50, 95% intervals must not overlap.
-  const auto map = std::make_shared<const GridMap>(load_benchmark_room("four-rooms"));
-  GridWorldConfig world;
-  world.slip = 0.33;
-  const GridWorld env(map, world);
-  const GroundTruth truth = GroundTruth::from(env);
-  std::vector<double> basic_recall;
-  std::vector<double> segmented_recall;
-  for (int run = 0; run < 30; ++run) {
-    const auto seed = static_cast<std::uint64_t>(1000 + run);
-    QCutConfig basic_config;
-    basic_config.segmented = false;
-    QCutSource basic(test::context_for(map, seed), basic_config);
-    QCutSource segmented(test::context_for(map, seed));
-    std::vector<SubgoalSource*> sources{&basic, &segmented};
-    Sarsa learner(env.num_states(), env.num_actions());
-    DetectionRunConfig config;
-    config.episodes = 50;
-    Rng rng(seed);
-    run_detection(env, learner, sources, config, rng);
-    auto recall = [&](const SubgoalSource& source) {
-      std::vector<Cell> cells;
-      for (StateId s : source.subgoals()) cells.push_back(map->cell(s));
-      return score_detection(cells, truth, 1).recall;
-    };
-    basic_recall.push_back(recall(basic));
-    segmented_recall.push_back(recall(segmented));
+  TEST_CASE("q-cut: Segmented Q-Cut's recall on four-rooms is above basic Q-Cut's") {
+    // Four-rooms at p = 0.33, 30 runs (seeds 1000-1029), 50 episodes, both forms on the same
+    // experience; recall at tolerance 1 after episode 50, 95% intervals must not overlap.
+    const auto map = std::make_shared<const GridMap>(load_benchmark_room("four-rooms"));
+    GridWorldConfig world;
+    world.slip = 0.33;
+    const GridWorld env(map, world);
+    const GroundTruth truth = GroundTruth::from(env);
+    std::vector<double> basic_recall;
+    std::vector<double> segmented_recall;
+    for (int run = 0; run < 30; ++run) {
+      const auto seed = static_cast<std::uint64_t>(1000 + run);
+      QCutConfig basic_config;
+      basic_config.segmented = false;
+      QCutSource basic(test::context_for(map, seed), basic_config);
+      QCutSource segmented(test::context_for(map, seed));
+      std::vector<SubgoalSource*> sources{&basic, &segmented};
+      Sarsa learner(env.num_states(), env.num_actions());
+      DetectionRunConfig config;
+      config.episodes = 50;
+      Rng rng(seed);
+      run_detection(env, learner, sources, config, rng);
+      auto recall = [&](const SubgoalSource& source) {
+        std::vector<Cell> cells;
+        for (StateId s : source.subgoals()) cells.push_back(map->cell(s));
+        return score_detection(cells, truth, 1).recall;
+      };
+      basic_recall.push_back(recall(basic));
+      segmented_recall.push_back(recall(segmented));
+    }
+    const Interval b = mean_interval(basic_recall);
+    const Interval s = mean_interval(segmented_recall);
+    MESSAGE("four-rooms p = 0.33, recall@1: basic " << b.mean << " [" << b.lo << ", " << b.hi << "], segmented "
+                                                    << s.mean << " [" << s.lo << ", " << s.hi << "]");
+    CHECK(s.lo > b.hi);
   }
-  const Interval b = mean_interval(basic_recall);
-  const Interval s = mean_interval(segmented_recall);
-  MESSAGE("four-rooms p = 0.33, recall@1: basic " << b.mean << " [" << b.lo << ", " << b.hi << "], segmented "
-                                                  << s.mean << " [" << s.lo << ", " << s.hi << "]");
-  CHECK(s.lo > b.hi);
-}
 }

@@ -119,9 +119,9 @@ TEST_CASE("relative novelty: the likelihood-ratio rule, hand-computed") {
   source_config.lambda = 1.0;
   RelativeNoveltySource source(test::context_for(map), source_config);
   test::feed_path(source, {0, 1, 0, 1, 2, 3});
-  CHECK(source.scores()[2] == doctest::Approx(6.0 / 7.0));  // 1 / (1 + 1 / LR), LR = 6
+  CHECK(source.scores()[2] == doctest::Approx(6.0 / 7.0));                 // 1 / (1 + 1 / LR), LR = 6
   CHECK(source.scores()[0] == doctest::Approx(1.0 / (1.0 + 0.95 / 0.7)));  // LR = 0.7 / 0.95 < 1
-  CHECK(source.scores()[3] == 0.0);  // no RN score
+  CHECK(source.scores()[3] == 0.0);                                        // no RN score
   CHECK(source.subgoals() == SubgoalList{2});
   // lambda = 10: one high score is not enough (ln 6 < ln 10), two are (2 ln 6 > ln 10).
   source_config.lambda = 10.0;
@@ -151,37 +151,37 @@ TEST_CASE("relative novelty: parameters") {
 }
 
 TEST_SUITE("slow") {
-TEST_CASE("relative novelty: the rule's default constants are the training-room estimates") {
-  // As Simsek & Barto set their decision rule from RN scores of known targets and non-targets,
-  // p-target and p-nontarget are the fractions of high RN scores (lag 7, threshold 2, episode
-  // memory) at the door and at every other state of a training room that is not a benchmark
-  // room: two 5 x 7 rooms joined by one door, p = 0.33, 20 runs (seeds 1-20), 50 episodes.
-  // The defaults are these estimates rounded to 3 decimals (lambda to an integer).
-  const auto map = test::parse_map(training_rooms_text);
-  const StateId door = *map->state_at({3, 8});
-  double target_high = 0.0, target_total = 0.0, other_high = 0.0, other_total = 0.0, other_states = 0.0;
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    const auto experience = test::record_experience(map, 50, seed, 0.33, 0);
-    RelativeNoveltySource source(test::context_for(map, seed));
-    test::replay(source, experience);
-    for (StateId s = 0; s < map->num_states(); ++s) {
-      const double high = source.high_counts()[static_cast<std::size_t>(s)];
-      const double total = source.score_counts()[static_cast<std::size_t>(s)];
-      (s == door ? target_high : other_high) += high;
-      (s == door ? target_total : other_total) += total;
-      if (s != door && total > 0.0) other_states += 1.0 / 20.0;
+  TEST_CASE("relative novelty: the rule's default constants are the training-room estimates") {
+    // As Simsek & Barto set their decision rule from RN scores of known targets and non-targets,
+    // p-target and p-nontarget are the fractions of high RN scores (lag 7, threshold 2, episode
+    // memory) at the door and at every other state of a training room that is not a benchmark
+    // room: two 5 x 7 rooms joined by one door, p = 0.33, 20 runs (seeds 1-20), 50 episodes.
+    // The defaults are these estimates rounded to 3 decimals (lambda to an integer).
+    const auto map = test::parse_map(training_rooms_text);
+    const StateId door = *map->state_at({3, 8});
+    double target_high = 0.0, target_total = 0.0, other_high = 0.0, other_total = 0.0, other_states = 0.0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+      const auto experience = test::record_experience(map, 50, seed, 0.33, 0);
+      RelativeNoveltySource source(test::context_for(map, seed));
+      test::replay(source, experience);
+      for (StateId s = 0; s < map->num_states(); ++s) {
+        const double high = source.high_counts()[static_cast<std::size_t>(s)];
+        const double total = source.score_counts()[static_cast<std::size_t>(s)];
+        (s == door ? target_high : other_high) += high;
+        (s == door ? target_total : other_total) += total;
+        if (s != door && total > 0.0) other_states += 1.0 / 20.0;
+      }
     }
+    const double p_target = target_high / target_total;
+    const double p_nontarget = other_high / other_total;
+    // lambda: the prior odds of a non-target (equal costs of both errors): scored states other than
+    // the door per scored door, averaged over the runs.
+    MESSAGE("training rooms: p-target " << p_target << " (" << target_total << " scores), p-nontarget " << p_nontarget
+                                        << " (" << other_total << " scores), non-target states scored per run "
+                                        << other_states);
+    const RelativeNoveltyConfig defaults;
+    CHECK(std::abs(defaults.p_target - p_target) < 0.0005);
+    CHECK(std::abs(defaults.p_nontarget - p_nontarget) < 0.0005);
+    CHECK(std::abs(defaults.lambda - other_states) < 0.5);
   }
-  const double p_target = target_high / target_total;
-  const double p_nontarget = other_high / other_total;
-  // lambda: the prior odds of a non-target (equal costs of both errors): scored states other than
-  // the door per scored door, averaged over the runs.
-  MESSAGE("training rooms: p-target " << p_target << " (" << target_total << " scores), p-nontarget " << p_nontarget
-                                      << " (" << other_total << " scores), non-target states scored per run "
-                                      << other_states);
-  const RelativeNoveltyConfig defaults;
-  CHECK(std::abs(defaults.p_target - p_target) < 0.0005);
-  CHECK(std::abs(defaults.p_nontarget - p_nontarget) < 0.0005);
-  CHECK(std::abs(defaults.lambda - other_states) < 0.5);
-}
 }

@@ -35,8 +35,8 @@
 #include <vector>
 
 #include "subgoal/baselines/detect_rule.hpp"
-#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
+#include "subgoal/transition_graph.hpp"
 
 namespace subgoal::baselines {
 
@@ -78,8 +78,8 @@ struct CutOptions {
 /// Minimum cut between two disjoint, non-empty state sets on the directed capacity graph of
 /// `counts` (capacities n(u->v)/n(u)). Sets must contain only visited states (inside the
 /// segment when `options.within` is given).
-CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> sources,
-                      std::span<const StateId> sinks, const CutOptions& options = {});
+CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> sources, std::span<const StateId> sinks,
+                      const CutOptions& options = {});
 
 /// Segmented Q-Cut's quality of a cut of a segment of `segment_size` states:
 /// |S| |T| / (segment_size * value), Menache et al.'s ratio cut |S| |T| / c(S, T) divided by the

@@ -20,9 +20,9 @@
 /// i.e. k / n > (ln(lambda) / n + ln((1 - p_n) / (1 - p_t))) / (ln(p_t / p_n) + ln((1 - p_n) / (1 - p_t))),
 /// a fraction threshold that shrinks towards a constant as n grows. score(s) = 1 / (1 + lambda /
 /// LR(s)), the posterior probability of "target" when lambda is the prior odds of a non-target
-/// (0 for states without RN scores); subgoals = every s with ln LR(s) > ln lambda. `rule=fraction` (the library's former
-/// rule): score(s) = k / n for states with at least `min-scores` scores, else 0, subgoals by the
-/// shared Otsu + NMS. Cost O(1) per step; O(T) per episode.
+/// (0 for states without RN scores); subgoals = every s with ln LR(s) > ln lambda. `rule=fraction` (the library's
+/// former rule): score(s) = k / n for states with at least `min-scores` scores, else 0, subgoals by the shared Otsu +
+/// NMS. Cost O(1) per step; O(T) per episode.
 
 #include <vector>
 
@@ -42,10 +42,10 @@ struct RelativeNoveltyConfig {
   double threshold = 2.0;  ///< `threshold`: an RN score above this is "high", [0, 1e6]
   int min_scores = 5;      ///< `min-scores` (`rule=fraction`): RN scores a state needs before it is scored, [1, 1e6]
   RelativeNoveltyRule rule = RelativeNoveltyRule::likelihood_ratio;  ///< `rule`
-  double p_target = 0.016;    ///< `p-target`: P(RN score high | target), (0, 1), > p-nontarget
-  double p_nontarget = 0.004; ///< `p-nontarget`: P(RN score high | non-target), (0, 1)
-  double lambda = 68.0;       ///< `lambda`: the likelihood ratio a target must exceed (prior odds x costs), [1e-12, 1e12]
-  bool run_memory = false; ///< `memory=run`: novelty counts over the run instead of per episode
+  double p_target = 0.016;     ///< `p-target`: P(RN score high | target), (0, 1), > p-nontarget
+  double p_nontarget = 0.004;  ///< `p-nontarget`: P(RN score high | non-target), (0, 1)
+  double lambda = 68.0;     ///< `lambda`: the likelihood ratio a target must exceed (prior odds x costs), [1e-12, 1e12]
+  bool run_memory = false;  ///< `memory=run`: novelty counts over the run instead of per episode
   PostprocessConfig postprocess{};
   void validate() const;
   /// Reads `lag`, `threshold`, `min-scores`, `memory`, `rule`, `p-target`, `p-nontarget`,
@@ -84,9 +84,9 @@ class RelativeNoveltySource final : public SubgoalSource {
 
   RelativeNoveltyConfig config_;
   std::vector<StateId> trajectory_;
-  std::vector<double> novelty_;      // nu_i along the trajectory
-  std::vector<double> visits_;       // n(x) (this episode or the run)
-  std::vector<StateId> touched_;     // states whose episode counts must be cleared
+  std::vector<double> novelty_;   // nu_i along the trajectory
+  std::vector<double> visits_;    // n(x) (this episode or the run)
+  std::vector<StateId> touched_;  // states whose episode counts must be cleared
   std::vector<double> total_;
   std::vector<double> high_;
   std::vector<double> scores_;
