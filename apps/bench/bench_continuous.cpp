@@ -23,7 +23,8 @@ void BM_FullRun50Episodes(benchmark::State& state) {
     benchmark::DoNotOptimize(r.events.data());
   }
   state.counters["steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
-  state.counters["steps/run"] = benchmark::Counter(static_cast<double>(steps) / static_cast<double>(state.iterations()));
+  state.counters["steps/run"] =
+      benchmark::Counter(static_cast<double>(steps) / static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_FullRun50Episodes)->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
@@ -56,7 +57,8 @@ void BM_DetectorEvaluate(benchmark::State& state) {
     const Vec2 p{0.05 + 0.1 * where.below(10), 0.05 + 0.1 * where.below(10)};
     benchmark::DoNotOptimize(detector.evaluate(p, dqn).spaces.best);
   }
-  state.counters["evaluations/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["evaluations/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DetectorEvaluate)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond);
 

@@ -100,7 +100,8 @@ void replay(SubgoalSource& source, const Episode& episode, std::vector<double>& 
   if (end) source.end_episode();
 }
 
-void bench_observe(benchmark::State& state, const Workload* w, const SourceRegistry* registry, std::string source_name) {
+void bench_observe(benchmark::State& state, const Workload* w, const SourceRegistry* registry,
+                   std::string source_name) {
   auto source = registry->create(source_name, SourceContext{w->map, w->map->num_actions(), 1});
   std::vector<double> table(static_cast<std::size_t>(w->map->num_states() * w->map->num_actions()), 0.0);
   std::size_t e = 0;

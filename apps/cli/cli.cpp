@@ -12,12 +12,8 @@ namespace subgoal::cli {
 const std::vector<Command>& commands() {
   // The subcommand table, in --help order. A new subcommand is one file plus one line here.
   static const std::vector<Command> table = {
-      make_list_command(),
-      make_detect_command(),
-      make_compare_command(),
-      make_options_command(),
-      make_train_command(),
-      make_continuous_command(),
+      make_list_command(),    make_detect_command(), make_compare_command(),
+      make_options_command(), make_train_command(),  make_continuous_command(),
   };
   return table;
 }

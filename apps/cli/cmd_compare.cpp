@@ -3,8 +3,8 @@
 #include <cmath>
 #include <ostream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
@@ -64,8 +64,8 @@ int run_compare(CompareOptions o, Streams& io) {
 
   // The table: one row per (room, slip, source) at the last checkpoint.
   const int last_checkpoint = config.checkpoints.empty() ? config.run.episodes : config.checkpoints.back();
-  std::vector<std::vector<std::string>> table = {{"env", "p", "source", "F1@1", "P@1", "R@1", "F1@0", "path-R@1", "hit@1",
-                                                  "subgoals", "latency@1", "change-rate"}};
+  std::vector<std::vector<std::string>> table = {{"env", "p", "source", "F1@1", "P@1", "R@1", "F1@0", "path-R@1",
+                                                  "hit@1", "subgoals", "latency@1", "change-rate"}};
   std::vector<std::vector<std::string>> csv = {{"env", "slip", "source", "episode", "metric", "mean", "lo", "hi", "n"}};
   nlohmann::json metrics = nlohmann::json::array();
   for (const MetricRow& row : result.metrics) {
@@ -91,8 +91,9 @@ int run_compare(CompareOptions o, Streams& io) {
     table.push_back({env, slip, source, interval_text(row.f1[1]), interval_text(row.precision[1]),
                      interval_text(row.recall[1]), interval_text(row.f1[0]), interval_text(row.path_recall[1]),
                      interval_text(row.hit), interval_text(row.detected, 1),
-                     row.latency_defined > 0 ? fmt::format("{} ({:.0f}%)", interval_text(row.latency, 1), 100 * row.latency_defined)
-                                             : "never",
+                     row.latency_defined > 0
+                         ? fmt::format("{} ({:.0f}%)", interval_text(row.latency, 1), 100 * row.latency_defined)
+                         : "never",
                      interval_text(row.change_rate)});
   }
 
@@ -130,10 +131,11 @@ int run_compare(CompareOptions o, Streams& io) {
   } else if (o.run.format == "csv") {
     io.out << format_csv(csv);
   } else {
-    io.out << fmt::format("{} sources x {} rooms x {} slip levels x {} runs x {} episodes (seed {}, schedule {}); "
-                          "mean [95% interval] over runs at episode {}\n",
-                          sources.size(), config.maps.size(), config.slips.size(), config.runs, config.run.episodes,
-                          config.seed, o.run.schedule, last_checkpoint);
+    io.out << fmt::format(
+        "{} sources x {} rooms x {} slip levels x {} runs x {} episodes (seed {}, schedule {}); "
+        "mean [95% interval] over runs at episode {}\n",
+        sources.size(), config.maps.size(), config.slips.size(), config.runs, config.run.episodes, config.seed,
+        o.run.schedule, last_checkpoint);
     io.out << format_table(table);
     if (!o.run.out.empty())
       io.out << fmt::format("wrote {}/results.json, results.csv, manifest.json and {} figures\n", o.run.out,
@@ -151,10 +153,14 @@ Command make_compare_command() {
             o->run.runs = 10;
             sub.add_option("--envs", o->envs, "comma-separated built-in rooms, or all")->capture_default_str();
             sub.add_option("--map", o->map_files, "also a map file (repeatable; use --envs none for files only)");
-            sub.add_option("--sources", o->sources, "comma-separated sources, or all (see `subgoal list`)")->capture_default_str();
-            sub.add_option("--slips", o->slips, "comma-separated slip probabilities, each in [0, 1]")->capture_default_str();
-            sub.add_option("--checkpoints", o->checkpoints, "comma-separated episodes at which to score (default: the last)");
-            sub.add_flag("--save-history", o->save_history, "also store every run's subgoals after every episode in results.json");
+            sub.add_option("--sources", o->sources, "comma-separated sources, or all (see `subgoal list`)")
+                ->capture_default_str();
+            sub.add_option("--slips", o->slips, "comma-separated slip probabilities, each in [0, 1]")
+                ->capture_default_str();
+            sub.add_option("--checkpoints", o->checkpoints,
+                           "comma-separated episodes at which to score (default: the last)");
+            sub.add_flag("--save-history", o->save_history,
+                         "also store every run's subgoals after every episode in results.json");
             add_run_options(sub, o->run);
             return [o, &io]() { return run_compare(*o, io); };
           }};

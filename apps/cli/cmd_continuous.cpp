@@ -8,15 +8,15 @@
 #include <ostream>
 #include <sstream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
 #include "cli/result_json.hpp"
-#include "subgoal/study/continuous_experiment.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/study/continuous_experiment.hpp"
 
 namespace subgoal::cli {
 
@@ -53,7 +53,8 @@ struct ContinuousOptions {
 std::vector<int> parse_int_list(const std::string& parameter, const std::string& text, int lo, int hi) {
   std::vector<int> out;
   for (const double v : parse_real_list(parameter, text, lo, hi)) {
-    if (v != std::floor(v)) throw ConfigError(parameter, fmt::format("{} is not an integer (allowed range [{}, {}])", v, lo, hi));
+    if (v != std::floor(v))
+      throw ConfigError(parameter, fmt::format("{} is not an integer (allowed range [{}, {}])", v, lo, hi));
     out.push_back(static_cast<int>(v));
   }
   return out;
@@ -93,13 +94,11 @@ const nlohmann::json& list_at(const nlohmann::json& doc, const char* key) {
   return doc.at(key);
 }
 
-std::string fixed(double v, int digits = 3) {
-  return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "n/a";
-}
+std::string fixed(double v, int digits = 3) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "n/a"; }
 
 nlohmann::json score_json(const DetectionScore& s) {
-  return {{"detected", s.detected}, {"correct", s.correct}, {"precision", s.precision},
-          {"recall", s.recall},     {"f1", s.f1}};
+  return {
+      {"detected", s.detected}, {"correct", s.correct}, {"precision", s.precision}, {"recall", s.recall}, {"f1", s.f1}};
 }
 
 nlohmann::json cells_json(const BinGrid& bins, const std::vector<Cell>& cells) {
@@ -115,20 +114,39 @@ nlohmann::json config_json(const ContinuousExperimentConfig& c) {
   const DqnConfig& d = c.dqn;
   const ContinuousDetectorConfig& m = c.detector;
   return {{"geometry", geometry_to_json(c.geometry)},
-          {"env", {{"slip", c.env.slip}, {"step_length", c.env.step_length}, {"step_reward", c.env.step_reward},
-                   {"goal_reward", c.env.goal_reward}, {"wall_reward", c.env.wall_reward}}},
-          {"dqn", {{"hidden", d.hidden}, {"dropout", d.dropout}, {"input_dropout", d.input_dropout},
-                   {"discount", d.discount}, {"n_step", d.n_step},
-                   {"optimizer", std::string(optimizer_name(d.optimizer.kind))},
-                   {"learning_rate", d.optimizer.learning_rate}, {"loss", std::string(loss_name(d.loss))},
-                   {"huber_delta", d.huber_delta}, {"batch_size", d.batch_size},
-                   {"replay_capacity", d.replay_capacity}, {"learning_starts", d.learning_starts},
-                   {"train_every", d.train_every}, {"target_update_episodes", d.target_update_episodes},
-                   {"epsilon0", d.epsilon0}, {"epsilon_decay", d.epsilon_decay}, {"min_epsilon", d.min_epsilon},
-                   {"index_cell_size", d.index_cell_size}}},
-          {"detector", {{"alpha", m.alpha}, {"beta", m.beta}, {"aggregation_radius", m.aggregation_radius},
-                        {"neighbours", m.neighbours}, {"count_radius", m.count_radius},
-                        {"dropout_passes", m.dropout_passes}, {"tie_tolerance", m.tie_tolerance}}},
+          {"env",
+           {{"slip", c.env.slip},
+            {"step_length", c.env.step_length},
+            {"step_reward", c.env.step_reward},
+            {"goal_reward", c.env.goal_reward},
+            {"wall_reward", c.env.wall_reward}}},
+          {"dqn",
+           {{"hidden", d.hidden},
+            {"dropout", d.dropout},
+            {"input_dropout", d.input_dropout},
+            {"discount", d.discount},
+            {"n_step", d.n_step},
+            {"optimizer", std::string(optimizer_name(d.optimizer.kind))},
+            {"learning_rate", d.optimizer.learning_rate},
+            {"loss", std::string(loss_name(d.loss))},
+            {"huber_delta", d.huber_delta},
+            {"batch_size", d.batch_size},
+            {"replay_capacity", d.replay_capacity},
+            {"learning_starts", d.learning_starts},
+            {"train_every", d.train_every},
+            {"target_update_episodes", d.target_update_episodes},
+            {"epsilon0", d.epsilon0},
+            {"epsilon_decay", d.epsilon_decay},
+            {"min_epsilon", d.min_epsilon},
+            {"index_cell_size", d.index_cell_size}}},
+          {"detector",
+           {{"alpha", m.alpha},
+            {"beta", m.beta},
+            {"aggregation_radius", m.aggregation_radius},
+            {"neighbours", m.neighbours},
+            {"count_radius", m.count_radius},
+            {"dropout_passes", m.dropout_passes},
+            {"tie_tolerance", m.tie_tolerance}}},
           {"episodes", c.episodes},
           {"max_steps", c.max_steps},
           {"runs", c.runs},
@@ -137,16 +155,19 @@ nlohmann::json config_json(const ContinuousExperimentConfig& c) {
           {"checkpoints", c.checkpoints},
           {"bin_size", c.bin_size},
           {"radii", c.radii},
-          {"postprocess", {{"nms_radius", c.postprocess.nms_radius},
-                           {"nms", c.postprocess.nms == NmsMode::local_maximum ? "local-max" : "greedy"},
-                           {"otsu", c.postprocess.use_otsu}}},
+          {"postprocess",
+           {{"nms_radius", c.postprocess.nms_radius},
+            {"nms", c.postprocess.nms == NmsMode::local_maximum ? "local-max" : "greedy"},
+            {"otsu", c.postprocess.use_otsu}}},
           {"threads", c.threads}};
 }
 
 nlohmann::json report_json(const ContinuousReport& rep) {
   const ContinuousExperimentConfig& c = rep.config;
   nlohmann::json doc = {{"command", "continuous"}, {"config", config_json(c)}, {"seconds", rep.seconds}};
-  doc["bins"] = {{"bin_size", rep.bins.bin_size}, {"rows", rep.bins.rows}, {"cols", rep.bins.cols},
+  doc["bins"] = {{"bin_size", rep.bins.bin_size},
+                 {"rows", rep.bins.rows},
+                 {"cols", rep.bins.cols},
                  {"layout", "row 0 is the top (largest y)"}};
   doc["doorway_bins"] = nlohmann::json::array();
   for (const auto& group : rep.doorway_bins) doc["doorway_bins"].push_back(cells_json(rep.bins, group));
@@ -157,10 +178,14 @@ nlohmann::json report_json(const ContinuousReport& rep) {
   for (const CheckpointSummary& cs : rep.checkpoints) {
     nlohmann::json conc = nlohmann::json::array();
     for (std::size_t k = 0; k < c.radii.size(); ++k)
-      conc.push_back({{"radius", c.radii[k]}, {"mass_share", interval_json(cs.mass_share[k])},
-                      {"visit_share", interval_json(cs.visit_share[k])}, {"area_share", rep.area_share[k]}});
-    doc["checkpoints"].push_back({{"episode", cs.episode}, {"events", interval_json(cs.events)},
-                                  {"concentration", conc}, {"detected", interval_json(cs.detected)},
+      conc.push_back({{"radius", c.radii[k]},
+                      {"mass_share", interval_json(cs.mass_share[k])},
+                      {"visit_share", interval_json(cs.visit_share[k])},
+                      {"area_share", rep.area_share[k]}});
+    doc["checkpoints"].push_back({{"episode", cs.episode},
+                                  {"events", interval_json(cs.events)},
+                                  {"concentration", conc},
+                                  {"detected", interval_json(cs.detected)},
                                   {"precision_r0", interval_json(cs.precision_exact)},
                                   {"recall_r0", interval_json(cs.recall_exact)},
                                   {"precision_r1", interval_json(cs.precision_near)},
@@ -170,29 +195,41 @@ nlohmann::json report_json(const ContinuousReport& rep) {
   }
   doc["learning_curve"] = nlohmann::json::array();
   for (std::size_t e = 0; e < rep.returns.size(); ++e)
-    doc["learning_curve"].push_back({{"episode", e + 1}, {"return", interval_json(rep.returns[e])},
+    doc["learning_curve"].push_back({{"episode", e + 1},
+                                     {"return", interval_json(rep.returns[e])},
                                      {"success", interval_json(rep.success[e])},
                                      {"steps", interval_json(rep.episode_steps[e])}});
   doc["runs"] = nlohmann::json::array();
   for (const ContinuousRunResult& run : rep.runs) {
     nlohmann::json episodes = nlohmann::json::array();
     for (std::size_t e = 0; e < run.episodes.size(); ++e)
-      episodes.push_back({{"steps", run.episodes[e].steps}, {"return", run.episodes[e].total_reward},
-                          {"terminated", run.episodes[e].terminated}, {"truncated", run.episodes[e].truncated},
+      episodes.push_back({{"steps", run.episodes[e].steps},
+                          {"return", run.episodes[e].total_reward},
+                          {"terminated", run.episodes[e].terminated},
+                          {"truncated", run.episodes[e].truncated},
                           {"epsilon", run.epsilon[e]}});
     nlohmann::json cps = nlohmann::json::array();
     for (const CheckpointResult& cp : run.checkpoints) {
       nlohmann::json conc = nlohmann::json::array();
       for (const Concentration& x : cp.concentration)
         conc.push_back({{"radius", x.radius}, {"mass_share", x.mass_share}, {"visit_share", x.visit_share}});
-      cps.push_back({{"episode", cp.episode}, {"events", cp.events}, {"subgoals", cells_json(rep.bins, cp.subgoals)},
+      cps.push_back({{"episode", cp.episode},
+                     {"events", cp.events},
+                     {"subgoals", cells_json(rep.bins, cp.subgoals)},
                      {"threshold", cp.threshold ? nlohmann::json(*cp.threshold) : nlohmann::json(nullptr)},
-                     {"r0", score_json(cp.exact)}, {"r1", score_json(cp.near)}, {"concentration", conc}});
+                     {"r0", score_json(cp.exact)},
+                     {"r1", score_json(cp.near)},
+                     {"concentration", conc}});
     }
-    doc["runs"].push_back({{"run", run.run}, {"seed", run.seed}, {"seconds", run.seconds}, {"steps", run.steps},
+    doc["runs"].push_back({{"run", run.run},
+                           {"seed", run.seed},
+                           {"seconds", run.seconds},
+                           {"steps", run.steps},
                            {"gradient_steps", run.gradient_steps},
                            {"choices", {{"main", run.choices[0]}, {"aggregation", run.choices[1]}}},
-                           {"events", run.events.size()}, {"episodes", episodes}, {"checkpoints", cps}});
+                           {"events", run.events.size()},
+                           {"episodes", episodes},
+                           {"checkpoints", cps}});
   }
   return doc;
 }
@@ -203,8 +240,8 @@ std::vector<std::vector<std::string>> concentration_rows(const ContinuousReport&
   for (const CheckpointSummary& cs : rep.checkpoints)
     for (std::size_t k = 0; k < rep.config.radii.size(); ++k)
       rows.push_back({std::to_string(cs.episode), fmt::format("{:g}", rep.config.radii[k]),
-                      interval_text(cs.mass_share[k], 3), interval_text(cs.visit_share[k], 3),
-                      fixed(rep.area_share[k]), fixed(cs.mass_share[k].mean / rep.area_share[k], 2),
+                      interval_text(cs.mass_share[k], 3), interval_text(cs.visit_share[k], 3), fixed(rep.area_share[k]),
+                      fixed(cs.mass_share[k].mean / rep.area_share[k], 2),
                       fixed(cs.mass_share[k].mean / cs.visit_share[k].mean, 2)});
   return rows;
 }
@@ -230,8 +267,13 @@ plot::Image learning_curve(const ContinuousReport& rep) {
     ok.x.push_back(x);
     ok.y.push_back(rep.success[e].mean);
   }
-  plot::LinePlot a{fmt::format("continuous rooms: return per episode ({} runs)", rep.runs.size()), "episode", "return",
-                   {ret}, 560, 380, false};
+  plot::LinePlot a{fmt::format("continuous rooms: return per episode ({} runs)", rep.runs.size()),
+                   "episode",
+                   "return",
+                   {ret},
+                   560,
+                   380,
+                   false};
   plot::LinePlot b{"goal reached", "episode", "fraction of runs", {ok}, 560, 380, false};
   return plot::compose_grid({{plot::render_line_plot(a), plot::render_line_plot(b)}});
 }
@@ -271,7 +313,8 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   }
 
   ProgressBar bar(io.err, "continuous", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
-  const ContinuousReport rep = run_continuous_experiment(c, [&](long long done, long long total) { bar.update(done, total); });
+  const ContinuousReport rep =
+      run_continuous_experiment(c, [&](long long done, long long total) { bar.update(done, total); });
   bar.finish();
   const nlohmann::json doc = report_json(rep);
 
@@ -308,9 +351,10 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
     io.out << format_csv(concentration_rows(rep));
     return 0;
   }
-  io.out << fmt::format("{} (slip {}, {} episodes of at most {} steps, {} run{}, seed {})\n", c.geometry.name, c.env.slip,
-                        c.episodes, c.max_steps, c.runs, c.runs == 1 ? "" : "s", c.seed);
-  io.out << "\nmodel-change mass within a radius of the doorway vs the area that radius covers (mean [95% interval]):\n";
+  io.out << fmt::format("{} (slip {}, {} episodes of at most {} steps, {} run{}, seed {})\n", c.geometry.name,
+                        c.env.slip, c.episodes, c.max_steps, c.runs, c.runs == 1 ? "" : "s", c.seed);
+  io.out
+      << "\nmodel-change mass within a radius of the doorway vs the area that radius covers (mean [95% interval]):\n";
   io.out << format_table(concentration_rows(rep));
   io.out << "\nsubgoal regions (Otsu + NMS on the binned map), scored against the doorway bins:\n";
   std::vector<std::vector<std::string>> det = {{"episode", "events", "regions", "P@0", "R@0", "P@1", "R@1"}};
@@ -338,8 +382,8 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   io.out << fmt::format("\n{} environment steps in {:.2f} s ({:.0f} steps/s including detection)\n", steps, rep.seconds,
                         rep.seconds > 0 ? static_cast<double>(steps) / rep.seconds : 0.0);
   if (!o.out.empty())
-    io.out << fmt::format("wrote {}/continuous.json, manifest.json, events.csv, model-changes*.png, learning-curve.png\n",
-                          o.out);
+    io.out << fmt::format(
+        "wrote {}/continuous.json, manifest.json, events.csv, model-changes*.png, learning-curve.png\n", o.out);
   return 0;
 }
 
@@ -347,8 +391,8 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
 
 RoomsGeometry geometry_from_json(const nlohmann::json& doc) {
   if (!doc.is_object()) throw ConfigError("geometry", "the geometry must be a JSON object");
-  static const std::vector<std::string> known = {"name", "width", "height", "wall_segments", "wall_rects",
-                                                 "goal", "starts", "doorways"};
+  static const std::vector<std::string> known = {"name",       "width", "height", "wall_segments",
+                                                 "wall_rects", "goal",  "starts", "doorways"};
   for (const auto& [key, value] : doc.items())
     if (std::find(known.begin(), known.end(), key) == known.end())
       throw ConfigError("geometry", fmt::format("unknown key '{}' (known: {})", key, fmt::join(known, ", ")));
@@ -382,62 +426,85 @@ nlohmann::json geometry_to_json(const RoomsGeometry& g) {
   for (const Rect& r : g.wall_rects) rects.push_back({r.x0, r.y0, r.x1, r.y1});
   for (const Vec2 p : g.starts) starts.push_back({p.x, p.y});
   for (const Rect& r : g.doorways) doors.push_back({r.x0, r.y0, r.x1, r.y1});
-  return {{"name", g.name},         {"width", g.width},        {"height", g.height}, {"wall_segments", segs},
-          {"wall_rects", rects},    {"goal", {g.goal.x0, g.goal.y0, g.goal.x1, g.goal.y1}},
-          {"starts", starts},       {"doorways", doors}};
+  return {{"name", g.name},        {"width", g.width},    {"height", g.height},
+          {"wall_segments", segs}, {"wall_rects", rects}, {"goal", {g.goal.x0, g.goal.y0, g.goal.x1, g.goal.y1}},
+          {"starts", starts},      {"doorways", doors}};
 }
 
 Command make_continuous_command() {
-  return {"continuous", "DQN + Monte-Carlo dropout on the continuous two rooms: model changes (Algorithm 2)",
-          [](CLI::App& sub, Streams& io) -> std::function<int()> {
-            auto o = std::make_shared<ContinuousOptions>();
-            ContinuousExperimentConfig& c = o->config;
-            sub.add_option("--episodes", c.episodes, "episodes per run, in [1, 100000]")->capture_default_str();
-            sub.add_option("--runs", c.runs, "independent runs; run r uses seed + r, in [1, 10000]")->capture_default_str();
-            sub.add_option("--seed", c.seed, "base seed")->capture_default_str();
-            sub.add_option("--slip", c.env.slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
-            sub.add_option("--max-steps", c.max_steps, "time limit per episode (a truncation), in [1, 10^6]")->capture_default_str();
-            sub.add_option("--geometry", o->geometry, "geometry JSON file (default: continuous-two-rooms-v1; format: docs/continuous.md)");
-            // DQN.
-            sub.add_option("--hidden", o->hidden, "hidden layer widths, comma-separated, each in [1, 4096]")->capture_default_str();
-            sub.add_option("--dropout", c.dqn.dropout, "dropout rate before the hidden and output layers, in [0, 0.9]")->capture_default_str();
-            sub.add_option("--input-dropout", c.dqn.input_dropout, "dropout rate before the first layer, in [0, 0.9]")->capture_default_str();
-            sub.add_option("--discount", c.dqn.discount, "gamma, in [0, 1]")->capture_default_str();
-            sub.add_option("--n-step", c.dqn.n_step, "n of the n-step targets (1 = plain DQN), in [1, 100]")->capture_default_str();
-            sub.add_option("--optimizer", o->optimizer, "adam or sgd")->capture_default_str();
-            sub.add_option("--learning-rate", c.dqn.optimizer.learning_rate, "optimiser step size, in (0, 1]")->capture_default_str();
-            sub.add_option("--loss", o->loss, "huber or mse")->capture_default_str();
-            sub.add_option("--batch-size", c.dqn.batch_size, "minibatch size, in [1, 4096]")->capture_default_str();
-            sub.add_option("--replay-capacity", c.dqn.replay_capacity, "replay buffer size, in [1, 10^7]")->capture_default_str();
-            sub.add_option("--learning-starts", c.dqn.learning_starts, "transitions before the first update, >= 1")->capture_default_str();
-            sub.add_option("--target-update-episodes", c.dqn.target_update_episodes, "target network period in episodes, >= 1")->capture_default_str();
-            sub.add_option("--epsilon", c.dqn.epsilon0, "initial epsilon, in [0, 1]")->capture_default_str();
-            sub.add_option("--epsilon-decay", c.dqn.epsilon_decay, "epsilon(e) = max(min, epsilon exp(-decay e)), decay >= 0")->capture_default_str();
-            sub.add_option("--min-epsilon", c.dqn.min_epsilon, "epsilon floor, in [0, 1]")->capture_default_str();
-            // Detector.
-            sub.add_option("--alpha", c.detector.alpha, "free-energy alpha (eqs. 6-7), > 0")->capture_default_str();
-            sub.add_option("--beta", c.detector.beta, "free-energy beta (eqs. 6-8), > 0")->capture_default_str();
-            sub.add_option("--aggregation-radius", c.detector.aggregation_radius, "L: neighbours within this distance, > 0")->capture_default_str();
-            sub.add_option("--neighbours", c.detector.neighbours, "K sampled neighbour states, in [1, 256]")->capture_default_str();
-            sub.add_option("--count-radius", c.detector.count_radius, "replay counts within this distance of a neighbour, > 0")->capture_default_str();
-            sub.add_option("--dropout-passes", c.detector.dropout_passes, "N Monte-Carlo dropout passes (eq. 15), in [1, 4096]")->capture_default_str();
-            // Output.
-            sub.add_option("--checkpoints", o->checkpoints,
-                           "episodes with a heatmap and scores, increasing, each in [1, episodes] (default: every 10 and the last)");
-            sub.add_option("--bin-size", c.bin_size, "heatmap bin side, > 0")->capture_default_str();
-            sub.add_option("--radii", o->radii, "doorway radii for the concentration measure, each > 0")->capture_default_str();
-            sub.add_option("--nms-radius", c.postprocess.nms_radius, "NMS radius in bins, >= 0")->capture_default_str();
-            sub.add_option("--nms", o->nms, "local-max or greedy")->capture_default_str();
-            sub.add_option("--out", o->out, "directory for result files (created; files are replaced atomically)");
-            sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
-            sub.add_option("--threads", c.threads, "worker threads (0 = all cores); results do not depend on it")->capture_default_str();
-            sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");
-            sub.add_flag("--no-progress", o->no_progress, "never draw the progress bar");
-            return [o, &io]() {
-              o->argv = io.argv;
-              return run_continuous(*o, io);
-            };
-          }};
+  return {
+      "continuous", "DQN + Monte-Carlo dropout on the continuous two rooms: model changes (Algorithm 2)",
+      [](CLI::App& sub, Streams& io) -> std::function<int()> {
+        auto o = std::make_shared<ContinuousOptions>();
+        ContinuousExperimentConfig& c = o->config;
+        sub.add_option("--episodes", c.episodes, "episodes per run, in [1, 100000]")->capture_default_str();
+        sub.add_option("--runs", c.runs, "independent runs; run r uses seed + r, in [1, 10000]")->capture_default_str();
+        sub.add_option("--seed", c.seed, "base seed")->capture_default_str();
+        sub.add_option("--slip", c.env.slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
+        sub.add_option("--max-steps", c.max_steps, "time limit per episode (a truncation), in [1, 10^6]")
+            ->capture_default_str();
+        sub.add_option("--geometry", o->geometry,
+                       "geometry JSON file (default: continuous-two-rooms-v1; format: docs/continuous.md)");
+        // DQN.
+        sub.add_option("--hidden", o->hidden, "hidden layer widths, comma-separated, each in [1, 4096]")
+            ->capture_default_str();
+        sub.add_option("--dropout", c.dqn.dropout, "dropout rate before the hidden and output layers, in [0, 0.9]")
+            ->capture_default_str();
+        sub.add_option("--input-dropout", c.dqn.input_dropout, "dropout rate before the first layer, in [0, 0.9]")
+            ->capture_default_str();
+        sub.add_option("--discount", c.dqn.discount, "gamma, in [0, 1]")->capture_default_str();
+        sub.add_option("--n-step", c.dqn.n_step, "n of the n-step targets (1 = plain DQN), in [1, 100]")
+            ->capture_default_str();
+        sub.add_option("--optimizer", o->optimizer, "adam or sgd")->capture_default_str();
+        sub.add_option("--learning-rate", c.dqn.optimizer.learning_rate, "optimiser step size, in (0, 1]")
+            ->capture_default_str();
+        sub.add_option("--loss", o->loss, "huber or mse")->capture_default_str();
+        sub.add_option("--batch-size", c.dqn.batch_size, "minibatch size, in [1, 4096]")->capture_default_str();
+        sub.add_option("--replay-capacity", c.dqn.replay_capacity, "replay buffer size, in [1, 10^7]")
+            ->capture_default_str();
+        sub.add_option("--learning-starts", c.dqn.learning_starts, "transitions before the first update, >= 1")
+            ->capture_default_str();
+        sub.add_option("--target-update-episodes", c.dqn.target_update_episodes,
+                       "target network period in episodes, >= 1")
+            ->capture_default_str();
+        sub.add_option("--epsilon", c.dqn.epsilon0, "initial epsilon, in [0, 1]")->capture_default_str();
+        sub.add_option("--epsilon-decay", c.dqn.epsilon_decay,
+                       "epsilon(e) = max(min, epsilon exp(-decay e)), decay >= 0")
+            ->capture_default_str();
+        sub.add_option("--min-epsilon", c.dqn.min_epsilon, "epsilon floor, in [0, 1]")->capture_default_str();
+        // Detector.
+        sub.add_option("--alpha", c.detector.alpha, "free-energy alpha (eqs. 6-7), > 0")->capture_default_str();
+        sub.add_option("--beta", c.detector.beta, "free-energy beta (eqs. 6-8), > 0")->capture_default_str();
+        sub.add_option("--aggregation-radius", c.detector.aggregation_radius, "L: neighbours within this distance, > 0")
+            ->capture_default_str();
+        sub.add_option("--neighbours", c.detector.neighbours, "K sampled neighbour states, in [1, 256]")
+            ->capture_default_str();
+        sub.add_option("--count-radius", c.detector.count_radius,
+                       "replay counts within this distance of a neighbour, > 0")
+            ->capture_default_str();
+        sub.add_option("--dropout-passes", c.detector.dropout_passes,
+                       "N Monte-Carlo dropout passes (eq. 15), in [1, 4096]")
+            ->capture_default_str();
+        // Output.
+        sub.add_option(
+            "--checkpoints", o->checkpoints,
+            "episodes with a heatmap and scores, increasing, each in [1, episodes] (default: every 10 and the last)");
+        sub.add_option("--bin-size", c.bin_size, "heatmap bin side, > 0")->capture_default_str();
+        sub.add_option("--radii", o->radii, "doorway radii for the concentration measure, each > 0")
+            ->capture_default_str();
+        sub.add_option("--nms-radius", c.postprocess.nms_radius, "NMS radius in bins, >= 0")->capture_default_str();
+        sub.add_option("--nms", o->nms, "local-max or greedy")->capture_default_str();
+        sub.add_option("--out", o->out, "directory for result files (created; files are replaced atomically)");
+        sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
+        sub.add_option("--threads", c.threads, "worker threads (0 = all cores); results do not depend on it")
+            ->capture_default_str();
+        sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");
+        sub.add_flag("--no-progress", o->no_progress, "never draw the progress bar");
+        return [o, &io]() {
+          o->argv = io.argv;
+          return run_continuous(*o, io);
+        };
+      }};
 }
 
 }  // namespace subgoal::cli

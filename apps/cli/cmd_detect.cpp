@@ -3,8 +3,8 @@
 #include <cmath>
 #include <ostream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
@@ -52,7 +52,8 @@ int run_detect(const DetectOptions& o, Streams& io) {
   doc["ground_truth"] = nlohmann::json::array();
   for (const auto& group : map->bottleneck_groups()) doc["ground_truth"].push_back(cells_json(*map, group));
   doc["runs"] = nlohmann::json::array();
-  std::vector<std::vector<std::string>> csv = {{"source", "run", "seed", "tolerance", "detected", "correct", "precision", "recall", "f1", "path_recall"}};
+  std::vector<std::vector<std::string>> csv = {
+      {"source", "run", "seed", "tolerance", "detected", "correct", "precision", "recall", "f1", "path_recall"}};
   for (const RunResult& run : result.runs) {
     nlohmann::json rj = run_json(config, run);
     for (std::size_t k = 0; k < sources.size(); ++k) {
@@ -61,12 +62,13 @@ int run_detect(const DetectOptions& o, Streams& io) {
       nlohmann::json metrics = nlohmann::json::object();
       for (int tol = 0; tol < 2; ++tol) {
         const DetectionScore sc = score_detection(cells, truth, tol);
-        metrics[fmt::format("r{}", tol)] = {{"detected", sc.detected}, {"correct", sc.correct},
-                                            {"precision", sc.precision}, {"recall", sc.recall},
-                                            {"f1", sc.f1}, {"path_recall", sc.path_recall}};
+        metrics[fmt::format("r{}", tol)] = {
+            {"detected", sc.detected}, {"correct", sc.correct}, {"precision", sc.precision},
+            {"recall", sc.recall},     {"f1", sc.f1},           {"path_recall", sc.path_recall}};
         csv.push_back({sources[k], std::to_string(run.run), std::to_string(run.seed), std::to_string(tol),
                        std::to_string(sc.detected), std::to_string(sc.correct), fmt::format("{:.6g}", sc.precision),
-                       fmt::format("{:.6g}", sc.recall), fmt::format("{:.6g}", sc.f1), fmt::format("{:.6g}", sc.path_recall)});
+                       fmt::format("{:.6g}", sc.recall), fmt::format("{:.6g}", sc.f1),
+                       fmt::format("{:.6g}", sc.path_recall)});
       }
       rj["sources"][sources[k]]["metrics"] = metrics;
     }
@@ -87,8 +89,11 @@ int run_detect(const DetectOptions& o, Streams& io) {
       if (result.runs.size() > 1) {
         std::vector<double> mean(static_cast<std::size_t>(map->num_states()), 0.0);
         for (const RunResult& run : result.runs)
-          for (std::size_t s = 0; s < mean.size(); ++s) mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
-        write_png(render_score_map(*map, mean, {}, fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(), result.runs.size())),
+          for (std::size_t s = 0; s < mean.size(); ++s)
+            mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
+        write_png(render_score_map(
+                      *map, mean, {},
+                      fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(), result.runs.size())),
                   fmt::format("{}/heatmap-{}-mean.png", o.run.out, sources[k]));
       }
     }
@@ -106,23 +111,27 @@ int run_detect(const DetectOptions& o, Streams& io) {
   }
   for (std::size_t k = 0; k < sources.size(); ++k) {
     io.out << fmt::format("{} on {} (p = {}, {} episodes, {} run{}, seed {}, schedule {})\n", sources[k], map->name(),
-                          o.slip, config.run.episodes, config.runs, config.runs == 1 ? "" : "s", config.seed, o.run.schedule);
-    std::vector<std::vector<std::string>> rows = {{"run", "seed", fmt::format("subgoals after episode {}", config.run.episodes),
-                                                   "P@0", "R@0", "F1@0", "P@1", "R@1", "F1@1"}};
+                          o.slip, config.run.episodes, config.runs, config.runs == 1 ? "" : "s", config.seed,
+                          o.run.schedule);
+    std::vector<std::vector<std::string>> rows = {{"run", "seed",
+                                                   fmt::format("subgoals after episode {}", config.run.episodes), "P@0",
+                                                   "R@0", "F1@0", "P@1", "R@1", "F1@1"}};
     for (const RunResult& run : result.runs) {
       std::vector<Cell> cells;
       for (StateId s : run.history[k].back().subgoals) cells.push_back(map->cell(s));
       const DetectionScore s0 = score_detection(cells, truth, 0), s1 = score_detection(cells, truth, 1);
-      rows.push_back({std::to_string(run.run), std::to_string(run.seed), cells_text(*map, run.history[k].back().subgoals),
-                      fmt::format("{:.2f}", s0.precision), fmt::format("{:.2f}", s0.recall), fmt::format("{:.2f}", s0.f1),
-                      fmt::format("{:.2f}", s1.precision), fmt::format("{:.2f}", s1.recall), fmt::format("{:.2f}", s1.f1)});
+      rows.push_back(
+          {std::to_string(run.run), std::to_string(run.seed), cells_text(*map, run.history[k].back().subgoals),
+           fmt::format("{:.2f}", s0.precision), fmt::format("{:.2f}", s0.recall), fmt::format("{:.2f}", s0.f1),
+           fmt::format("{:.2f}", s1.precision), fmt::format("{:.2f}", s1.recall), fmt::format("{:.2f}", s1.f1)});
     }
     io.out << format_table(rows);
     const MetricRow& m = result.metrics[k];
     if (config.runs > 1) {
-      io.out << fmt::format("mean [95% interval] over {} runs: precision@1 {}, recall@1 {}, F1@1 {}, F1@0 {}, doorway hit@1 {}\n",
-                            config.runs, interval_text(m.precision[1]), interval_text(m.recall[1]), interval_text(m.f1[1]),
-                            interval_text(m.f1[0]), interval_text(m.hit));
+      io.out << fmt::format(
+          "mean [95% interval] over {} runs: precision@1 {}, recall@1 {}, F1@1 {}, F1@0 {}, doorway hit@1 {}\n",
+          config.runs, interval_text(m.precision[1]), interval_text(m.recall[1]), interval_text(m.f1[1]),
+          interval_text(m.f1[0]), interval_text(m.hit));
     }
     io.out << fmt::format("detection latency (tolerance 1): {} (persistent in {:.0f}% of runs)\n",
                           interval_text(m.latency, 1), 100.0 * m.latency_defined);
@@ -143,19 +152,20 @@ int run_detect(const DetectOptions& o, Streams& io) {
 }  // namespace
 
 Command make_detect_command() {
-  return {"detect", "run subgoal sources on one environment and score them against its ground truth",
-          [](CLI::App& sub, Streams& io) -> std::function<int()> {
-            auto o = std::make_shared<DetectOptions>();
-            sub.add_option("--env", o->env, "built-in environment (see `subgoal list`)");
-            sub.add_option("--map", o->map, "map file (format: docs/map-format.md)");
-            sub.add_option("--source", o->source, "source name, or a comma-separated list, or all")->capture_default_str();
-            sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
-            add_run_options(sub, o->run);
-            return [o, &io]() {
-              o->argv = io.argv;
-              return run_detect(*o, io);
-            };
-          }};
+  return {
+      "detect", "run subgoal sources on one environment and score them against its ground truth",
+      [](CLI::App& sub, Streams& io) -> std::function<int()> {
+        auto o = std::make_shared<DetectOptions>();
+        sub.add_option("--env", o->env, "built-in environment (see `subgoal list`)");
+        sub.add_option("--map", o->map, "map file (format: docs/map-format.md)");
+        sub.add_option("--source", o->source, "source name, or a comma-separated list, or all")->capture_default_str();
+        sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
+        add_run_options(sub, o->run);
+        return [o, &io]() {
+          o->argv = io.argv;
+          return run_detect(*o, io);
+        };
+      }};
 }
 
 }  // namespace subgoal::cli

@@ -1,8 +1,8 @@
 // `subgoal list`: the built-in environments, the registered sources and the schedule presets.
 #include <ostream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli/command.hpp"
@@ -22,15 +22,20 @@ Command make_list_command() {
               if (*format != "table" && *format != "json")
                 throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json)", *format));
               nlohmann::json out = {{"environments", nlohmann::json::array()}, {"sources", nlohmann::json::array()}};
-              std::vector<std::vector<std::string>> envs = {{"environment", "alias", "states", "actions", "cap", "doorways", "description"}};
+              std::vector<std::vector<std::string>> envs = {
+                  {"environment", "alias", "states", "actions", "cap", "doorways", "description"}};
               for (const auto& room : benchmark_rooms()) {
                 const GridMap map = load_benchmark_room(room.name);
                 envs.push_back({std::string(room.name), std::string(room.alias), std::to_string(map.num_states()),
                                 std::to_string(map.num_actions()), std::to_string(map.episode_cap()),
                                 std::to_string(map.bottleneck_groups().size()), std::string(room.summary)});
-                out["environments"].push_back({{"name", room.name}, {"alias", room.alias}, {"states", map.num_states()},
-                                               {"actions", map.num_actions()}, {"cap", map.episode_cap()},
-                                               {"doorways", map.bottleneck_groups().size()}, {"summary", room.summary}});
+                out["environments"].push_back({{"name", room.name},
+                                               {"alias", room.alias},
+                                               {"states", map.num_states()},
+                                               {"actions", map.num_actions()},
+                                               {"cap", map.episode_cap()},
+                                               {"doorways", map.bottleneck_groups().size()},
+                                               {"summary", room.summary}});
               }
               std::vector<std::vector<std::string>> sources = {{"source", "description"}};
               for (const auto& info : all_sources().entries()) {
@@ -43,8 +48,9 @@ Command make_list_command() {
               if (*format == "json") {
                 io.out << out.dump(1) << "\n";
               } else {
-                io.out << format_table(envs) << "\n" << format_table(sources) << "\nschedule presets: "
-                       << fmt::format("{}", fmt::join(presets, ", ")) << "\n";
+                io.out << format_table(envs) << "\n"
+                       << format_table(sources) << "\nschedule presets: " << fmt::format("{}", fmt::join(presets, ", "))
+                       << "\n";
               }
               return 0;
             };

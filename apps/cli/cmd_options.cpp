@@ -7,18 +7,18 @@
 #include <memory>
 #include <ostream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli/common.hpp"
 #include "cli/result_json.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/experiment.hpp"
+#include "subgoal/figures/plot.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/options.hpp"
 #include "subgoal/study/downstream.hpp"
-#include "subgoal/figures/plot.hpp"
 
 namespace subgoal::cli {
 
@@ -40,7 +40,8 @@ std::map<std::string, ParamMap, std::less<>> source_params(const std::vector<std
     std::string key = text.substr(0, eq);
     std::string source;
     for (const std::string& s : sources)  // the longest source name followed by '.' selects the source
-      if (key.size() > s.size() + 1 && key.compare(0, s.size(), s) == 0 && key[s.size()] == '.' && s.size() > source.size())
+      if (key.size() > s.size() + 1 && key.compare(0, s.size(), s) == 0 && key[s.size()] == '.' &&
+          s.size() > source.size())
         source = s;
     if (source.empty()) {
       if (sources.size() != 1)
@@ -146,8 +147,8 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
     std::string label;
     SubgoalList subgoals;
     BuiltOptions options;
-    std::vector<std::vector<double>> values;  // per subgoal option: value of its own policy
-    std::vector<std::vector<double>> optimum; // per subgoal option: planned value
+    std::vector<std::vector<double>> values;   // per subgoal option: value of its own policy
+    std::vector<std::vector<double>> optimum;  // per subgoal option: planned value
   };
   std::vector<Built> all;
   for (const std::string& label : labels) {
@@ -161,8 +162,10 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
     b.options = build_options(b.subgoals, recorder.counts(), map->goal(), env.num_actions(), build);
     OptionSet planned = b.options.options;
     b.optimum = plan_option_policies(env, planned, policy_config);
-    if (policy == PolicyMode::learned) learn_option_policies(b.options.options, recorder.transitions(), policy_config);
-    else b.options.options = planned;
+    if (policy == PolicyMode::learned)
+      learn_option_policies(b.options.options, recorder.transitions(), policy_config);
+    else
+      b.options.options = planned;
     for (OptionId id = env.num_actions(); id < b.options.options.size(); ++id)
       b.values.push_back(option_policy_values(env, b.options.options[id], policy_config));
     all.push_back(std::move(b));
@@ -188,8 +191,8 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
     for (const auto& [key, value] : p) config["source_params"][name][key] = value;
   ensure_directory(o.out);
   nlohmann::json summary = nlohmann::json::array();
-  std::vector<std::vector<std::string>> rows = {
-      {"source", "subgoals", "options", "skipped (goal)", "skipped (unreached)", "mean |I|", "policy value vs planned"}};
+  std::vector<std::vector<std::string>> rows = {{"source", "subgoals", "options", "skipped (goal)",
+                                                 "skipped (unreached)", "mean |I|", "policy value vs planned"}};
   for (const Built& b : all) {
     const OptionSet& set = b.options.options;
     save_options(fmt::format("{}/options-{}.json", o.out, b.label), set, *map);
@@ -214,13 +217,19 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
                                     fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row, g.col,
                                                 option.initiation_set().size())),
                       o.out + "/" + png);
-      list.push_back({{"name", option.name()}, {"subgoal", {g.row, g.col}}, {"initiation_size", option.initiation_set().size()},
-                      {"value_vs_planned", option_ratio}, {"png", png}});
+      list.push_back({{"name", option.name()},
+                      {"subgoal", {g.row, g.col}},
+                      {"initiation_size", option.initiation_set().size()},
+                      {"value_vs_planned", option_ratio},
+                      {"png", png}});
     }
-    summary.push_back({{"source", b.label}, {"subgoals", cells_json(*map, b.subgoals)},
-                       {"built", cells_json(*map, b.options.built)}, {"skipped_goal", cells_json(*map, b.options.skipped_goal)},
+    summary.push_back({{"source", b.label},
+                       {"subgoals", cells_json(*map, b.subgoals)},
+                       {"built", cells_json(*map, b.options.built)},
+                       {"skipped_goal", cells_json(*map, b.options.skipped_goal)},
                        {"skipped_unreached", cells_json(*map, b.options.skipped_empty)},
-                       {"file", fmt::format("options-{}.json", b.label)}, {"options", list}});
+                       {"file", fmt::format("options-{}.json", b.label)},
+                       {"options", list}});
     rows.push_back({b.label, std::to_string(b.subgoals.size()), std::to_string(counted),
                     std::to_string(b.options.skipped_goal.size()), std::to_string(b.options.skipped_empty.size()),
                     counted ? fmt::format("{:.1f}", size / counted) : "-",
@@ -237,8 +246,9 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   io.out << fmt::format("options on {} after {} detection episodes (seed {}, p = {}, initiation {}, policies {})\n",
                         map->name(), o.episodes, o.seed, o.slip, o.initiation, o.policy);
   io.out << format_table(rows);
-  io.out << fmt::format("wrote {}/options-<source>.json, one PNG per option in {}/<source>/, options.json, manifest.json\n",
-                        o.out, o.out);
+  io.out << fmt::format(
+      "wrote {}/options-<source>.json, one PNG per option in {}/<source>/, options.json, manifest.json\n", o.out,
+      o.out);
   return 0;
 }
 
@@ -250,19 +260,22 @@ Command make_options_command() {
             auto o = std::make_shared<OptionsCommandOptions>();
             sub.add_option("--env", o->env, "built-in environment (see `subgoal list`)");
             sub.add_option("--map", o->map, "map file (format: docs/map-format.md)");
-            sub.add_option("--source", o->source,
-                           "source names (comma-separated, or all); 'ground-truth' builds options from the map's bottlenecks")
+            sub.add_option(
+                   "--source", o->source,
+                   "source names (comma-separated, or all); 'ground-truth' builds options from the map's bottlenecks")
                 ->capture_default_str();
             sub.add_option("--episodes", o->episodes, "detection episodes (>= 1)")->capture_default_str();
             sub.add_option("--seed", o->seed, "seed of the detection run")->capture_default_str();
-            sub.add_option("--schedule", o->schedule, "detection SARSA schedule preset: default or paper-literal")->capture_default_str();
+            sub.add_option("--schedule", o->schedule, "detection SARSA schedule preset: default or paper-literal")
+                ->capture_default_str();
             sub.add_option("--discount", o->discount, "detection SARSA discount, in [0, 1]")->capture_default_str();
             sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
             sub.add_option("--initiation", o->initiation, "initiation sets: region or nearest")->capture_default_str();
             sub.add_option("--k", o->k, "k of --initiation nearest, in [1, 100000]")->capture_default_str();
             sub.add_option("--option-policy", o->policy, "learned (from the run's experience) or planned (exact)")
                 ->capture_default_str();
-            sub.add_option("--param", o->params, "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable");
+            sub.add_option("--param", o->params,
+                           "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable");
             sub.add_option("--out", o->out, "output directory (required; created)");
             sub.add_option("--format", o->format, "stdout format: table or json")->capture_default_str();
             return [o, &io]() {

@@ -7,8 +7,8 @@
 #include <ostream>
 #include <sstream>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cli/cmd_options.hpp"
@@ -16,10 +16,10 @@
 #include "cli/result_json.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/figures/plot.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/options.hpp"
 #include "subgoal/study/downstream.hpp"
-#include "subgoal/figures/plot.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -82,7 +82,8 @@ std::vector<Cell> parse_cells(const std::string& text) {
     char comma = 0;
     std::stringstream cell(item);
     if (!(cell >> c.row >> comma >> c.col) || comma != ',' || !cell.eof())
-      throw ConfigError("transfer-goals", fmt::format("'{}' is not a cell ROW,COL (the list reads ROW,COL;ROW,COL)", item));
+      throw ConfigError("transfer-goals",
+                        fmt::format("'{}' is not a cell ROW,COL (the list reads ROW,COL;ROW,COL)", item));
     cells.push_back(c);
   }
   return cells;
@@ -169,7 +170,8 @@ int run_train(const TrainOptions& o, Streams& io) {
     if (tasks == 0) throw ConfigError("transfer", "no task: keep the detection task or give transfer tasks");
     const long long configurations = 2 + static_cast<long long>(sources.size());
     total += static_cast<long long>(config.runs) * config.detection.episodes +
-             static_cast<long long>(tasks) * configurations * static_cast<long long>(learners.size()) * config.runs * config.episodes;
+             static_cast<long long>(tasks) * configurations * static_cast<long long>(learners.size()) * config.runs *
+                 config.episodes;
   }
 
   ProgressBar bar(io.err, "train", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
@@ -193,19 +195,34 @@ int run_train(const TrainOptions& o, Streams& io) {
       {"source_params", nlohmann::json::object()},
       {"learners", nlohmann::json::array()},
       {"runs", config.runs},
-      {"run_seeds", "seed + r for run r (detection as `subgoal detect`); training streams derive_seed(derive_seed(seed + r, 1 + task), learner)"},
+      {"run_seeds",
+       "seed + r for run r (detection as `subgoal detect`); training streams derive_seed(derive_seed(seed + r, 1 + "
+       "task), learner)"},
       {"seed", config.seed},
       {"episodes", config.episodes},
       {"max_steps", config.max_steps},
-      {"detection", {{"episodes", config.detection.episodes}, {"schedule", o.schedule}, {"discount", o.detection_discount}}},
-      {"world", {{"slip", o.slip}, {"step_reward", o.step_reward}, {"goal_reward", o.goal_reward}, {"wall_reward", o.wall_reward}}},
-      {"options", {{"initiation", o.initiation}, {"k", o.k}, {"policy", o.policy},
-                   {"option_discount", config.learner.option_policy.discount},
-                   {"option_learning_rate", config.learner.option_policy.learning_rate},
-                   {"replay_passes", config.learner.option_policy.replay_passes}}},
-      {"learner", {{"discount", config.learner.sarsa.discount}, {"initial_q", config.learner.sarsa.initial_q},
-                   {"learning_rate0", sch.learning_rate0}, {"learning_rate_decay", sch.learning_rate_decay},
-                   {"epsilon0", sch.epsilon0}, {"epsilon_decay", sch.epsilon_decay}, {"min_epsilon", sch.min_epsilon}}},
+      {"detection",
+       {{"episodes", config.detection.episodes}, {"schedule", o.schedule}, {"discount", o.detection_discount}}},
+      {"world",
+       {{"slip", o.slip},
+        {"step_reward", o.step_reward},
+        {"goal_reward", o.goal_reward},
+        {"wall_reward", o.wall_reward}}},
+      {"options",
+       {{"initiation", o.initiation},
+        {"k", o.k},
+        {"policy", o.policy},
+        {"option_discount", config.learner.option_policy.discount},
+        {"option_learning_rate", config.learner.option_policy.learning_rate},
+        {"replay_passes", config.learner.option_policy.replay_passes}}},
+      {"learner",
+       {{"discount", config.learner.sarsa.discount},
+        {"initial_q", config.learner.sarsa.initial_q},
+        {"learning_rate0", sch.learning_rate0},
+        {"learning_rate_decay", sch.learning_rate_decay},
+        {"epsilon0", sch.epsilon0},
+        {"epsilon_decay", sch.epsilon_decay},
+        {"min_epsilon", sch.min_epsilon}}},
       {"near_optimal", {{"tolerance", config.near_optimal_tolerance}, {"window", config.near_optimal_window}}},
       {"transfer", o.transfer},
       {"transfer_goals", nlohmann::json::array()},
@@ -217,68 +234,88 @@ int run_train(const TrainOptions& o, Streams& io) {
     for (const auto& [key, value] : p) config_json["source_params"][name][key] = value;
 
   nlohmann::json doc = {{"command", "train"}, {"config", config_json}, {"envs", nlohmann::json::array()}};
-  std::vector<std::vector<std::string>> csv = {{"env", "task", "goal_row", "goal_col", "optimal_steps", "options_from", "learner",
-                                                "options_mean", "auc_mean", "auc_lo", "auc_hi", "episodes_to_near_optimal_mean",
-                                                "episodes_to_near_optimal_lo", "episodes_to_near_optimal_hi", "runs_near_optimal",
-                                                "runs", "final_steps_mean", "final_steps_lo", "final_steps_hi"}};
-  std::vector<std::vector<std::string>> curves_csv = {{"env", "task", "options_from", "learner", "episode", "mean", "lo", "hi"}};
+  std::vector<std::vector<std::string>> csv = {{"env", "task", "goal_row", "goal_col", "optimal_steps", "options_from",
+                                                "learner", "options_mean", "auc_mean", "auc_lo", "auc_hi",
+                                                "episodes_to_near_optimal_mean", "episodes_to_near_optimal_lo",
+                                                "episodes_to_near_optimal_hi", "runs_near_optimal", "runs",
+                                                "final_steps_mean", "final_steps_lo", "final_steps_hi"}};
+  std::vector<std::vector<std::string>> curves_csv = {
+      {"env", "task", "options_from", "learner", "episode", "mean", "lo", "hi"}};
   std::string table;
   std::vector<plot::Image> figures;
   for (std::size_t m = 0; m < maps.size(); ++m) {
     const GridMap& map = *maps[m];
     const DownstreamResult& r = results[m];
-    nlohmann::json ej = {{"env", r.map_name}, {"configurations", r.configurations}, {"tasks", nlohmann::json::array()},
-                         {"ground_truth", cells_json(map, r.oracle)}, {"detected", nlohmann::json::array()},
+    nlohmann::json ej = {{"env", r.map_name},
+                         {"configurations", r.configurations},
+                         {"tasks", nlohmann::json::array()},
+                         {"ground_truth", cells_json(map, r.oracle)},
+                         {"detected", nlohmann::json::array()},
                          {"results", nlohmann::json::array()}};
     for (const TaskInfo& t : r.tasks)
-      ej["tasks"].push_back({{"name", t.name}, {"goal", {t.goal.row, t.goal.col}}, {"transfer", t.transfer}, {"optimal_steps", t.optimal_steps}});
+      ej["tasks"].push_back({{"name", t.name},
+                             {"goal", {t.goal.row, t.goal.col}},
+                             {"transfer", t.transfer},
+                             {"optimal_steps", t.optimal_steps}});
     for (std::size_t run = 0; run < r.detected.size(); ++run) {
       nlohmann::json per = nlohmann::json::object();
       for (std::size_t s = 0; s < sources.size(); ++s) per[sources[s]] = cells_json(map, r.detected[run][s]);
       ej["detected"].push_back({{"run", run}, {"seed", config.seed + run}, {"subgoals", per}});
     }
-    std::vector<std::vector<std::string>> rows = {{"task", "options from", "learner", "options", "steps/episode (AUC) [95%]",
-                                                   fmt::format("episodes to {:.0f}% of optimal", 100 * config.near_optimal_tolerance),
-                                                   fmt::format("last {} episodes", config.near_optimal_window)}};
+    std::vector<std::vector<std::string>> rows = {
+        {"task", "options from", "learner", "options", "steps/episode (AUC) [95%]",
+         fmt::format("episodes to {:.0f}% of optimal", 100 * config.near_optimal_tolerance),
+         fmt::format("last {} episodes", config.near_optimal_window)}};
     for (const ConfigurationResult& c : r.results) {
       const TaskInfo& t = r.tasks[c.task];
       std::vector<double> built(c.options_built.begin(), c.options_built.end());
       const Interval options = mean_interval(built);
-      nlohmann::json curve = {{"mean", nlohmann::json::array()}, {"lo", nlohmann::json::array()}, {"hi", nlohmann::json::array()}};
+      nlohmann::json curve = {
+          {"mean", nlohmann::json::array()}, {"lo", nlohmann::json::array()}, {"hi", nlohmann::json::array()}};
       for (std::size_t e = 0; e < c.curve.size(); ++e) {
         curve["mean"].push_back(number(c.curve[e].mean));
         curve["lo"].push_back(number(c.curve[e].lo));
         curve["hi"].push_back(number(c.curve[e].hi));
-        curves_csv.push_back({r.map_name, t.name, c.options_from, std::string(learner_name(c.learner)), std::to_string(e + 1),
-                              fmt::format("{:.6g}", c.curve[e].mean), fmt::format("{:.6g}", c.curve[e].lo), fmt::format("{:.6g}", c.curve[e].hi)});
+        curves_csv.push_back({r.map_name, t.name, c.options_from, std::string(learner_name(c.learner)),
+                              std::to_string(e + 1), fmt::format("{:.6g}", c.curve[e].mean),
+                              fmt::format("{:.6g}", c.curve[e].lo), fmt::format("{:.6g}", c.curve[e].hi)});
       }
-      ej["results"].push_back({{"task", t.name}, {"options_from", c.options_from}, {"learner", std::string(learner_name(c.learner))},
-                               {"options_built", c.options_built}, {"area_under_curve", interval_json(c.area)},
+      ej["results"].push_back({{"task", t.name},
+                               {"options_from", c.options_from},
+                               {"learner", std::string(learner_name(c.learner))},
+                               {"options_built", c.options_built},
+                               {"area_under_curve", interval_json(c.area)},
                                {"episodes_to_near_optimal", interval_json(c.episodes_to_near_optimal)},
-                               {"runs_near_optimal", c.runs_near_optimal}, {"final_steps", interval_json(c.final_steps)},
-                               {"curve", curve}, {"steps", c.steps}});
+                               {"runs_near_optimal", c.runs_near_optimal},
+                               {"final_steps", interval_json(c.final_steps)},
+                               {"curve", curve},
+                               {"steps", c.steps}});
       auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string(); };
-      csv.push_back({r.map_name, t.name, std::to_string(t.goal.row), std::to_string(t.goal.col), num(t.optimal_steps), c.options_from,
-                     std::string(learner_name(c.learner)), num(options.mean), num(c.area.mean), num(c.area.lo), num(c.area.hi),
-                     num(c.episodes_to_near_optimal.mean), num(c.episodes_to_near_optimal.lo), num(c.episodes_to_near_optimal.hi),
+      csv.push_back({r.map_name, t.name, std::to_string(t.goal.row), std::to_string(t.goal.col), num(t.optimal_steps),
+                     c.options_from, std::string(learner_name(c.learner)), num(options.mean), num(c.area.mean),
+                     num(c.area.lo), num(c.area.hi), num(c.episodes_to_near_optimal.mean),
+                     num(c.episodes_to_near_optimal.lo), num(c.episodes_to_near_optimal.hi),
                      std::to_string(c.runs_near_optimal), std::to_string(config.runs), num(c.final_steps.mean),
                      num(c.final_steps.lo), num(c.final_steps.hi)});
-      rows.push_back({fmt::format("{} ({},{})", t.name, t.goal.row, t.goal.col), c.options_from, std::string(learner_name(c.learner)),
-                      fmt::format("{:.1f}", options.mean), fmt_interval(c.area),
-                      fmt::format("{} ({}/{} runs)", fmt_interval(c.episodes_to_near_optimal), c.runs_near_optimal, config.runs),
-                      fmt_interval(c.final_steps)});
+      rows.push_back(
+          {fmt::format("{} ({},{})", t.name, t.goal.row, t.goal.col), c.options_from,
+           std::string(learner_name(c.learner)), fmt::format("{:.1f}", options.mean), fmt_interval(c.area),
+           fmt::format("{} ({}/{} runs)", fmt_interval(c.episodes_to_near_optimal), c.runs_near_optimal, config.runs),
+           fmt_interval(c.final_steps)});
     }
     doc["envs"].push_back(ej);
-    table += fmt::format("{}: {} runs x {} episodes, learners {}, option policies {}, initiation {}\n", r.map_name, config.runs,
-                         config.episodes, o.learners, o.policy, o.initiation);
+    table += fmt::format("{}: {} runs x {} episodes, learners {}, option policies {}, initiation {}\n", r.map_name,
+                         config.runs, config.episodes, o.learners, o.policy, o.initiation);
     for (const TaskInfo& t : r.tasks)
-      table += fmt::format("  task {}: goal ({},{}), optimal expected steps {:.2f}\n", t.name, t.goal.row, t.goal.col, t.optimal_steps);
+      table += fmt::format("  task {}: goal ({},{}), optimal expected steps {:.2f}\n", t.name, t.goal.row, t.goal.col,
+                           t.optimal_steps);
     table += format_table(rows) + "\n";
 
     // One figure per room: a column per task, a row per learner.
     std::vector<std::vector<plot::Image>> panels;
     std::vector<std::string> row_labels, column_labels;
-    for (const TaskInfo& t : r.tasks) column_labels.push_back(fmt::format("{} ({},{})", t.name, t.goal.row, t.goal.col));
+    for (const TaskInfo& t : r.tasks)
+      column_labels.push_back(fmt::format("{} ({},{})", t.name, t.goal.row, t.goal.col));
     for (LearnerKind k : learners) {
       row_labels.emplace_back(learner_name(k));
       std::vector<plot::Image> row;
@@ -304,8 +341,9 @@ int run_train(const TrainOptions& o, Streams& io) {
       }
       panels.push_back(std::move(row));
     }
-    figures.push_back(plot::compose_grid(panels, row_labels, column_labels,
-                                         fmt::format("{}: steps per episode, mean and 95% band over {} runs", r.map_name, config.runs)));
+    figures.push_back(plot::compose_grid(
+        panels, row_labels, column_labels,
+        fmt::format("{}: steps per episode, mean and 95% band over {} runs", r.map_name, config.runs)));
   }
 
   if (!o.out.empty()) {
@@ -317,14 +355,19 @@ int run_train(const TrainOptions& o, Streams& io) {
     for (std::size_t m = 0; m < maps.size(); ++m)
       plot::write_png(figures[m], fmt::format("{}/curves-{}.png", o.out, results[m].map_name));
   }
-  if (o.format == "json") io.out << doc.dump(1) << "\n";
-  else if (o.format == "csv") io.out << format_csv(csv);
+  if (o.format == "json")
+    io.out << doc.dump(1) << "\n";
+  else if (o.format == "csv")
+    io.out << format_csv(csv);
   else {
     io.out << table;
-    io.out << "steps/episode (AUC): mean steps per training episode, lower is better; episodes to near-optimal: first episode at which the\n"
-              "mean of the last " << config.near_optimal_window << " episodes is within " << 100 * config.near_optimal_tolerance
+    io.out << "steps/episode (AUC): mean steps per training episode, lower is better; episodes to near-optimal: first "
+              "episode at which the\n"
+              "mean of the last "
+           << config.near_optimal_window << " episodes is within " << 100 * config.near_optimal_tolerance
            << "% of the optimal expected steps, over the runs that get there.\n";
-    if (!o.out.empty()) io.out << fmt::format("wrote {}/results.json, results.csv, curves.csv, manifest.json, curves-<env>.png\n", o.out);
+    if (!o.out.empty())
+      io.out << fmt::format("wrote {}/results.json, results.csv, curves.csv, manifest.json, curves-<env>.png\n", o.out);
   }
   return 0;
 }
@@ -332,53 +375,67 @@ int run_train(const TrainOptions& o, Streams& io) {
 }  // namespace
 
 Command make_train_command() {
-  return {"train", "compare learning with primitives, with each source's options and with ground-truth options",
-          [](CLI::App& sub, Streams& io) -> std::function<int()> {
-            auto o = std::make_shared<TrainOptions>();
-            sub.add_option("--envs", o->envs, "built-in environments (comma-separated, or all, or none)")->capture_default_str();
-            sub.add_option("--map", o->maps, "a map file (repeatable)");
-            sub.add_option("--sources", o->sources, "sources whose subgoals become options (comma-separated, all, or none)")
-                ->capture_default_str();
-            sub.add_option("--learner", o->learners,
-                           "learners: intra-option-sarsa, intra-option-q, smdp-sarsa, smdp-q (comma-separated, or all)")
-                ->capture_default_str();
-            sub.add_option("--runs", o->runs, "independent runs, in [1, 100000]; run r uses seed + r")->capture_default_str();
-            sub.add_option("--episodes", o->episodes, "training episodes per task, in [1, 1000000]")->capture_default_str();
-            sub.add_option("--max-steps", o->max_steps, "training episode cap (0 = the map's cap)")->capture_default_str();
-            sub.add_option("--seed", o->seed, "base seed")->capture_default_str();
-            sub.add_option("--threads", o->threads, "worker threads (0 = all cores); results do not depend on it")->capture_default_str();
-            sub.add_option("--detection-episodes", o->detection_episodes, "episodes of each detection run (>= 1)")->capture_default_str();
-            sub.add_option("--schedule", o->schedule, "detection SARSA schedule preset: default or paper-literal")->capture_default_str();
-            sub.add_option("--detection-discount", o->detection_discount, "detection SARSA discount, in [0, 1]")->capture_default_str();
-            sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
-            sub.add_option("--step-reward", o->step_reward, "reward of an ordinary step")->capture_default_str();
-            sub.add_option("--goal-reward", o->goal_reward, "reward of the step into the goal")->capture_default_str();
-            sub.add_option("--wall-reward", o->wall_reward, "reward of a wall bump")->capture_default_str();
-            sub.add_option("--initiation", o->initiation, "initiation sets: region or nearest")->capture_default_str();
-            sub.add_option("--k", o->k, "k of --initiation nearest, in [1, 100000]")->capture_default_str();
-            sub.add_option("--option-policy", o->policy, "learned (from experience) or planned (exact, fixed)")->capture_default_str();
-            sub.add_option("--discount", o->discount, "learner discount gamma, in [0, 1]")->capture_default_str();
-            sub.add_option("--learning-rate", o->learning_rate, "learner step size lr0, in (0, 1]")->capture_default_str();
-            sub.add_option("--learning-rate-decay", o->learning_rate_decay, "d in lr0 / (1 + d t)")->capture_default_str();
-            sub.add_option("--epsilon", o->epsilon, "initial exploration rate, in [0, 1]")->capture_default_str();
-            sub.add_option("--epsilon-decay", o->epsilon_decay, "per-episode exponential decay rate of epsilon")->capture_default_str();
-            sub.add_option("--min-epsilon", o->min_epsilon, "floor of epsilon, in [0, 1]")->capture_default_str();
-            sub.add_option("--initial-q", o->initial_q, "initial Q of every (state, option)")->capture_default_str();
-            sub.add_option("--transfer", o->transfer, "number of automatic transfer goals, in [0, 3]")->capture_default_str();
-            sub.add_option("--transfer-goals", o->transfer_goals, "explicit transfer goals ROW,COL;ROW,COL (one environment)");
-            sub.add_flag("--no-detection-task", o->no_detection_task, "train on the transfer tasks only");
-            sub.add_option("--tolerance", o->tolerance, "near-optimal tolerance (0.1 = within 10%), in (0, 10]")->capture_default_str();
-            sub.add_option("--window", o->window, "moving-average window of the near-optimal test, in [1, episodes]")->capture_default_str();
-            sub.add_option("--param", o->params, "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable");
-            sub.add_option("--out", o->out, "directory for results.json, results.csv, curves.csv, manifest.json and PNGs");
-            sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
-            sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");
-            sub.add_flag("--no-progress", o->no_progress, "never draw the progress bar");
-            return [o, &io]() {
-              o->argv = io.argv;
-              return run_train(*o, io);
-            };
-          }};
+  return {
+      "train", "compare learning with primitives, with each source's options and with ground-truth options",
+      [](CLI::App& sub, Streams& io) -> std::function<int()> {
+        auto o = std::make_shared<TrainOptions>();
+        sub.add_option("--envs", o->envs, "built-in environments (comma-separated, or all, or none)")
+            ->capture_default_str();
+        sub.add_option("--map", o->maps, "a map file (repeatable)");
+        sub.add_option("--sources", o->sources, "sources whose subgoals become options (comma-separated, all, or none)")
+            ->capture_default_str();
+        sub.add_option("--learner", o->learners,
+                       "learners: intra-option-sarsa, intra-option-q, smdp-sarsa, smdp-q (comma-separated, or all)")
+            ->capture_default_str();
+        sub.add_option("--runs", o->runs, "independent runs, in [1, 100000]; run r uses seed + r")
+            ->capture_default_str();
+        sub.add_option("--episodes", o->episodes, "training episodes per task, in [1, 1000000]")->capture_default_str();
+        sub.add_option("--max-steps", o->max_steps, "training episode cap (0 = the map's cap)")->capture_default_str();
+        sub.add_option("--seed", o->seed, "base seed")->capture_default_str();
+        sub.add_option("--threads", o->threads, "worker threads (0 = all cores); results do not depend on it")
+            ->capture_default_str();
+        sub.add_option("--detection-episodes", o->detection_episodes, "episodes of each detection run (>= 1)")
+            ->capture_default_str();
+        sub.add_option("--schedule", o->schedule, "detection SARSA schedule preset: default or paper-literal")
+            ->capture_default_str();
+        sub.add_option("--detection-discount", o->detection_discount, "detection SARSA discount, in [0, 1]")
+            ->capture_default_str();
+        sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
+        sub.add_option("--step-reward", o->step_reward, "reward of an ordinary step")->capture_default_str();
+        sub.add_option("--goal-reward", o->goal_reward, "reward of the step into the goal")->capture_default_str();
+        sub.add_option("--wall-reward", o->wall_reward, "reward of a wall bump")->capture_default_str();
+        sub.add_option("--initiation", o->initiation, "initiation sets: region or nearest")->capture_default_str();
+        sub.add_option("--k", o->k, "k of --initiation nearest, in [1, 100000]")->capture_default_str();
+        sub.add_option("--option-policy", o->policy, "learned (from experience) or planned (exact, fixed)")
+            ->capture_default_str();
+        sub.add_option("--discount", o->discount, "learner discount gamma, in [0, 1]")->capture_default_str();
+        sub.add_option("--learning-rate", o->learning_rate, "learner step size lr0, in (0, 1]")->capture_default_str();
+        sub.add_option("--learning-rate-decay", o->learning_rate_decay, "d in lr0 / (1 + d t)")->capture_default_str();
+        sub.add_option("--epsilon", o->epsilon, "initial exploration rate, in [0, 1]")->capture_default_str();
+        sub.add_option("--epsilon-decay", o->epsilon_decay, "per-episode exponential decay rate of epsilon")
+            ->capture_default_str();
+        sub.add_option("--min-epsilon", o->min_epsilon, "floor of epsilon, in [0, 1]")->capture_default_str();
+        sub.add_option("--initial-q", o->initial_q, "initial Q of every (state, option)")->capture_default_str();
+        sub.add_option("--transfer", o->transfer, "number of automatic transfer goals, in [0, 3]")
+            ->capture_default_str();
+        sub.add_option("--transfer-goals", o->transfer_goals,
+                       "explicit transfer goals ROW,COL;ROW,COL (one environment)");
+        sub.add_flag("--no-detection-task", o->no_detection_task, "train on the transfer tasks only");
+        sub.add_option("--tolerance", o->tolerance, "near-optimal tolerance (0.1 = within 10%), in (0, 10]")
+            ->capture_default_str();
+        sub.add_option("--window", o->window, "moving-average window of the near-optimal test, in [1, episodes]")
+            ->capture_default_str();
+        sub.add_option("--param", o->params,
+                       "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable");
+        sub.add_option("--out", o->out, "directory for results.json, results.csv, curves.csv, manifest.json and PNGs");
+        sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
+        sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");
+        sub.add_flag("--no-progress", o->no_progress, "never draw the progress bar");
+        return [o, &io]() {
+          o->argv = io.argv;
+          return run_train(*o, io);
+        };
+      }};
 }
 
 }  // namespace subgoal::cli

@@ -55,10 +55,12 @@ std::vector<std::string> expand_list(const std::string& parameter, const std::st
       continue;
     }
     if (std::find(all_values.begin(), all_values.end(), item) == all_values.end())
-      throw ConfigError(parameter, fmt::format("unknown value '{}' (allowed: all, {})", item, fmt::join(all_values, ", ")));
+      throw ConfigError(parameter,
+                        fmt::format("unknown value '{}' (allowed: all, {})", item, fmt::join(all_values, ", ")));
     if (std::find(out.begin(), out.end(), item) == out.end()) out.push_back(item);
   }
-  if (out.empty()) throw ConfigError(parameter, fmt::format("the list is empty (allowed: all, {})", fmt::join(all_values, ", ")));
+  if (out.empty())
+    throw ConfigError(parameter, fmt::format("the list is empty (allowed: all, {})", fmt::join(all_values, ", ")));
   return out;
 }
 
@@ -86,7 +88,10 @@ std::string library_version() { return SUBGOAL_VERSION; }
 
 nlohmann::json make_manifest(const std::string& command, const std::vector<std::string>& argv,
                              const nlohmann::json& config) {
-  return {{"tool", "subgoal"}, {"version", library_version()}, {"command", command}, {"argv", argv},
+  return {{"tool", "subgoal"},
+          {"version", library_version()},
+          {"command", command},
+          {"argv", argv},
           {"config", config},
           {"replay", "run `subgoal` with the arguments in argv (maps given by file are embedded in config)"}};
 }

@@ -29,8 +29,7 @@ std::shared_ptr<const GridMap> resolve_map(const std::string& env_name, const st
 std::vector<std::string> expand_list(const std::string& parameter, const std::string& text,
                                      const std::vector<std::string>& all_values);
 /// Parses a comma-separated list of reals, each in [lo, hi].
-std::vector<double> parse_real_list(const std::string& parameter, const std::string& text, double lo,
-                                    double hi);
+std::vector<double> parse_real_list(const std::string& parameter, const std::string& text, double lo, double hi);
 
 /// Writes pretty JSON atomically.
 void write_json(const std::string& path, const nlohmann::json& value);

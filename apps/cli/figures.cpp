@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <limits>
+#include <sstream>
 
 namespace subgoal::cli {
 
@@ -41,8 +41,9 @@ plot::Image render_score_map(const GridMap& map, std::span<const double> scores,
   return plot::render_grid_heatmap(spec);
 }
 
-plot::Image render_binned_map(const continuous::RoomsGeometry& g, const continuous::BinGrid& bins, std::span<const double> values,
-                              std::span<const Cell> subgoals, const std::string& title, int pixels_per_unit) {
+plot::Image render_binned_map(const continuous::RoomsGeometry& g, const continuous::BinGrid& bins,
+                              std::span<const double> values, std::span<const Cell> subgoals, const std::string& title,
+                              int pixels_per_unit) {
   using namespace continuous;
   const double scale = std::max(10, pixels_per_unit);
   const int margin = 12;
@@ -71,8 +72,8 @@ plot::Image render_binned_map(const continuous::RoomsGeometry& g, const continuo
       const double y1 = std::min(b.y1, g.height);
       const int x = static_cast<int>(std::lround(px(b.x0)));
       const int y = static_cast<int>(std::lround(py(y1)));
-      img.fill_rect(x, y, static_cast<int>(std::lround(px(x1))) - x,
-                    static_cast<int>(std::lround(py(b.y0))) - y, red(v / max_value));
+      img.fill_rect(x, y, static_cast<int>(std::lround(px(x1))) - x, static_cast<int>(std::lround(py(b.y0))) - y,
+                    red(v / max_value));
     }
   }
   const plot::Rgb wall_grey{70, 70, 70};
@@ -106,7 +107,8 @@ plot::Image render_binned_map(const continuous::RoomsGeometry& g, const continuo
   // Colour bar: white (0) to red (max).
   const int bar_y = top + arena_h + margin;
   const int bar_w = std::min(200, arena_w / 2);
-  for (int i = 0; i < bar_w; ++i) img.fill_rect(margin + 30 + i, bar_y, 1, 12, red(static_cast<double>(i) / (bar_w - 1)));
+  for (int i = 0; i < bar_w; ++i)
+    img.fill_rect(margin + 30 + i, bar_y, 1, 12, red(static_cast<double>(i) / (bar_w - 1)));
   img.draw_rect(margin + 30, bar_y, bar_w, 12, plot::black);
   img.draw_text(margin, bar_y + 2, "0", plot::black);
   img.draw_text(margin + 36 + bar_w, bar_y + 2, "max " + number_text(max_value), plot::black);

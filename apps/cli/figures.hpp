@@ -6,9 +6,9 @@
 #include <span>
 #include <string>
 
+#include "subgoal/figures/plot.hpp"
 #include "subgoal/grid_map.hpp"
 #include "subgoal/study/continuous_experiment.hpp"
-#include "subgoal/figures/plot.hpp"
 
 namespace subgoal::cli {
 
@@ -22,8 +22,7 @@ plot::Image render_score_map(const GridMap& map, std::span<const double> scores,
 /// regions (blue outline), start points ("S") and `subgoals` (black dots), with a title and the
 /// maximum value. `pixels_per_unit` scales the arena.
 plot::Image render_binned_map(const continuous::RoomsGeometry& geometry, const continuous::BinGrid& bins,
-                              std::span<const double> values, std::span<const Cell> subgoals,
-                              const std::string& title, int pixels_per_unit = 200);
-
+                              std::span<const double> values, std::span<const Cell> subgoals, const std::string& title,
+                              int pixels_per_unit = 200);
 
 }  // namespace subgoal::cli

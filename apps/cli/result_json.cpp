@@ -56,7 +56,8 @@ nlohmann::json metric_json(const SweepConfig& config, const MetricRow& row) {
 
 nlohmann::json run_json(const SweepConfig& config, const RunResult& run, bool with_history) {
   const GridMap& map = *config.maps[run.map_index];
-  nlohmann::json out = {{"env", map.name()}, {"slip", config.slips[run.slip_index]}, {"run", run.run}, {"seed", run.seed}};
+  nlohmann::json out = {
+      {"env", map.name()}, {"slip", config.slips[run.slip_index]}, {"run", run.run}, {"seed", run.seed}};
   nlohmann::json episodes = nlohmann::json::array();
   for (std::size_t e = 0; e < run.episodes.size(); ++e)
     episodes.push_back({{"episode", e + 1},

@@ -32,9 +32,7 @@ namespace {
 // Both normalisations reduce to 1 / ((n-1)(n-2)) on the full-source sum of dependencies: the
 // undirected sum counts every unordered pair twice (Boost halves it), and the undirected
 // normaliser (n-1)(n-2)/2 is half the directed one.
-double normaliser(int n) {
-  return n < 3 ? 0.0 : 1.0 / (static_cast<double>(n - 1) * static_cast<double>(n - 2));
-}
+double normaliser(int n) { return n < 3 ? 0.0 : 1.0 / (static_cast<double>(n - 1) * static_cast<double>(n - 2)); }
 
 template <class Graph>
 std::vector<double> boost_betweenness(const CompactGraph& g) {
@@ -50,20 +48,19 @@ std::vector<double> boost_betweenness(const CompactGraph& g) {
   }
   const auto index = boost::get(boost::vertex_index, bg);
   std::vector<double> centrality(static_cast<std::size_t>(n), 0.0);
-  std::vector<std::vector<typename boost::graph_traits<Graph>::edge_descriptor>> incoming(
-      static_cast<std::size_t>(n));
+  std::vector<std::vector<typename boost::graph_traits<Graph>::edge_descriptor>> incoming(static_cast<std::size_t>(n));
   std::vector<double> distance(static_cast<std::size_t>(n), 0.0);
   std::vector<double> dependency(static_cast<std::size_t>(n), 0.0);
   // The short overload counts shortest paths (sigma) in degree_size_type, an integer that
   // overflows on open grids from 35 x 35 cells (sigma between corners = C(68, 34) > 2^64).
   // A double sigma keeps the ratios sigma_sv / sigma_sw correct to rounding.
   std::vector<double> path_count(static_cast<std::size_t>(n), 0.0);
-  boost::brandes_betweenness_centrality(
-      bg, boost::make_iterator_property_map(centrality.begin(), index), boost::dummy_property_map(),
-      boost::make_iterator_property_map(incoming.begin(), index),
-      boost::make_iterator_property_map(distance.begin(), index),
-      boost::make_iterator_property_map(dependency.begin(), index),
-      boost::make_iterator_property_map(path_count.begin(), index), index);
+  boost::brandes_betweenness_centrality(bg, boost::make_iterator_property_map(centrality.begin(), index),
+                                        boost::dummy_property_map(),
+                                        boost::make_iterator_property_map(incoming.begin(), index),
+                                        boost::make_iterator_property_map(distance.begin(), index),
+                                        boost::make_iterator_property_map(dependency.begin(), index),
+                                        boost::make_iterator_property_map(path_count.begin(), index), index);
   // Boost's result is the raw sum, halved for undirected graphs; normalise to [0, 1].
   const double factor = g.kind == GraphKind::directed ? normaliser(n) : 2.0 * normaliser(n);
   for (double& c : centrality) c *= factor;
@@ -159,8 +156,7 @@ void BetweennessSource::do_begin_episode(StateId start, const QTableView&) { cou
 void BetweennessSource::do_observe(const Transition& t, const QTableView&) { counts_.add(t.state, t.next_state); }
 
 void BetweennessSource::do_end_episode() {
-  const CompactGraph graph =
-      compact_graph(counts_, config_.directed ? GraphKind::directed : GraphKind::undirected);
+  const CompactGraph graph = compact_graph(counts_, config_.directed ? GraphKind::directed : GraphKind::undirected);
   const int n = graph.num_vertices();
   std::vector<double> values;
   if (config_.pivots == 0 || config_.pivots >= n) {
@@ -178,7 +174,8 @@ void BetweennessSource::do_end_episode() {
   }
   ++episodes_;
   std::fill(scores_.begin(), scores_.end(), 0.0);
-  for (int v = 0; v < n; ++v) scores_[static_cast<std::size_t>(graph.states[static_cast<std::size_t>(v)])] = values[static_cast<std::size_t>(v)];
+  for (int v = 0; v < n; ++v)
+    scores_[static_cast<std::size_t>(graph.states[static_cast<std::size_t>(v)])] = values[static_cast<std::size_t>(v)];
 }
 
 void BetweennessSource::do_reset() {

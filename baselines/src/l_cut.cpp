@@ -85,7 +85,8 @@ NormalisedCut spectral_normalised_cut(const CompactGraph& graph) {
   for (int u = 0; u < n; ++u) {
     if (in_a[static_cast<std::size_t>(u)] != 0) result.side_a.push_back(u);
     for (int v : graph.neighbours(u)) {
-      if (in_a[static_cast<std::size_t>(u)] != in_a[static_cast<std::size_t>(v)]) on_boundary[static_cast<std::size_t>(u)] = 1;
+      if (in_a[static_cast<std::size_t>(u)] != in_a[static_cast<std::size_t>(v)])
+        on_boundary[static_cast<std::size_t>(u)] = 1;
     }
   }
   for (int u = 0; u < n; ++u) {

@@ -21,10 +21,9 @@ LaplacianOptionsConfig LaplacianOptionsConfig::from_params(LaplacianFamily famil
   config.family = family;
   config.count = reader.integer(covering ? "options" : "eigenvectors", covering ? 2 : 4, 1, 64);
   static constexpr std::array<std::string_view, 2> kinds{"unnormalized", "normalized"};
-  config.laplacian =
-      reader.choice("laplacian", covering ? "unnormalized" : "normalized", kinds) == "normalized"
-          ? LaplacianKind::normalized
-          : LaplacianKind::unnormalized;
+  config.laplacian = reader.choice("laplacian", covering ? "unnormalized" : "normalized", kinds) == "normalized"
+                         ? LaplacianKind::normalized
+                         : LaplacianKind::unnormalized;
   config.detect = read_detect_rule(reader, DetectRule::native);
   config.postprocess = read_postprocess(reader);
   reader.finish();
@@ -57,7 +56,8 @@ CompactGraph with_edge(const CompactGraph& g, int a, int b) {
     const auto nb = g.neighbours(u);
     const auto w = g.neighbour_weights(u);
     for (std::size_t k = 0; k < nb.size(); ++k) {
-      if (u < nb[k]) edges.push_back({g.states[static_cast<std::size_t>(u)], g.states[static_cast<std::size_t>(nb[k])], w[k]});
+      if (u < nb[k])
+        edges.push_back({g.states[static_cast<std::size_t>(u)], g.states[static_cast<std::size_t>(nb[k])], w[k]});
     }
   }
   bool present = false;

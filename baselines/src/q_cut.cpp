@@ -90,16 +90,16 @@ CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> s
   for (StateId s : sinks) {
     const int v = graph.vertex_of[static_cast<std::size_t>(s)];
     if (v < 0) throw std::invalid_argument("minimum_cut: sink state never visited");
-    if (in_source[static_cast<std::size_t>(v)] != 0) throw std::invalid_argument("minimum_cut: source and sink overlap");
+    if (in_source[static_cast<std::size_t>(v)] != 0)
+      throw std::invalid_argument("minimum_cut: source and sink overlap");
     add_arc_pair(g, static_cast<std::size_t>(v), super_sink, big, 0.0);
   }
 
   CutResult result;
   result.value = boost::boykov_kolmogorov_max_flow(
-      g, boost::get(&EdgeProps::capacity, g), boost::get(&EdgeProps::residual, g),
-      boost::get(&EdgeProps::reverse, g), boost::get(&VertexProps::predecessor, g),
-      boost::get(&VertexProps::color, g), boost::get(&VertexProps::distance, g),
-      boost::get(boost::vertex_index, g), super_source, super_sink);
+      g, boost::get(&EdgeProps::capacity, g), boost::get(&EdgeProps::residual, g), boost::get(&EdgeProps::reverse, g),
+      boost::get(&VertexProps::predecessor, g), boost::get(&VertexProps::color, g),
+      boost::get(&VertexProps::distance, g), boost::get(boost::vertex_index, g), super_source, super_sink);
 
   // S = vertices reachable from the super-source through arcs with residual capacity left
   // (the minimum cut closest to the source); a tolerance absorbs rounding in the flow sums.

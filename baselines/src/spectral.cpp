@@ -158,7 +158,8 @@ Eigen::VectorXd weighted_degrees(const CompactGraph& graph) {
 
 EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianKind kind, EigenMethod method) {
   const int n = graph.num_vertices();
-  if (graph.kind != GraphKind::undirected) throw std::invalid_argument("laplacian_eigenpairs: graph must be undirected");
+  if (graph.kind != GraphKind::undirected)
+    throw std::invalid_argument("laplacian_eigenpairs: graph must be undirected");
   if (count < 1 || n < count + 1) throw std::invalid_argument("laplacian_eigenpairs: need at least count + 1 vertices");
   const Problem problem = build_problem(graph, kind);
   if (method == EigenMethod::automatic) method = n <= dense_limit ? EigenMethod::dense : EigenMethod::iterative;

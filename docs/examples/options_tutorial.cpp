@@ -61,8 +61,8 @@ int main() {
   DetectionRunConfig detection;  // 50 episodes, the paper's SARSA settings
   Rng rng(1);
   run_detection(env, learner, sources, detection, rng, {.behaviour = {}, .observers = observers, .progress = {}});
-  std::printf("four-rooms: %zu transitions recorded, %d edges in the observed graph\n",
-              recorder.transitions().size(), recorder.counts().num_arcs());
+  std::printf("four-rooms: %zu transitions recorded, %d edges in the observed graph\n", recorder.transitions().size(),
+              recorder.counts().num_arcs());
   std::printf("free-energy subgoals: %s\n", cells(*map, free_energy.subgoals()).c_str());
   const SubgoalList hallways = oracle_subgoals(env);
   std::printf("ground-truth subgoals: %s\n", cells(*map, hallways).c_str());
@@ -70,8 +70,8 @@ int main() {
   // --- 2. Options from a plain subgoal list; the source does not matter. ---
   BuiltOptions built = build_options(hallways, recorder.counts(), map->goal(), env.num_actions());
   for (OptionId o = env.num_actions(); o < built.options.size(); ++o)
-    std::printf("  %s: to %s, |I| = %zu\n", built.options[o].name().c_str(), cells(*map, {built.options[o].subgoal()}).c_str(),
-                built.options[o].initiation_set().size());
+    std::printf("  %s: to %s, |I| = %zu\n", built.options[o].name().c_str(),
+                cells(*map, {built.options[o].subgoal()}).c_str(), built.options[o].initiation_set().size());
 
   // --- 3. Policies from the agent's experience (pseudo-reward Q-learning), vs the planned optimum. ---
   OptionSet planned = built.options;
@@ -81,7 +81,8 @@ int main() {
     const auto achieved = option_policy_values(env, built.options[o]);
     double ratio = 0.0;
     for (StateId s : built.options[o].initiation_set())
-      ratio += achieved[static_cast<std::size_t>(s)] / optimum[static_cast<std::size_t>(o - env.num_actions())][static_cast<std::size_t>(s)];
+      ratio += achieved[static_cast<std::size_t>(s)] /
+               optimum[static_cast<std::size_t>(o - env.num_actions())][static_cast<std::size_t>(s)];
     std::printf("  %s: learned policy reaches %.1f%% of the planned value\n", built.options[o].name().c_str(),
                 100.0 * ratio / static_cast<double>(built.options[o].initiation_set().size()));
   }
@@ -103,8 +104,9 @@ int main() {
     with_primitives += train(transfer, primitives, no_values, 50, static_cast<std::uint64_t>(seed)) / 10;
     with_options += train(transfer, for_transfer.options, values, 50, static_cast<std::uint64_t>(seed)) / 10;
   }
-  std::printf("transfer to (8,9), 10 seeds x 50 episodes, mean steps per episode: primitives %.1f, with hallway options %.1f\n",
-              with_primitives, with_options);
+  std::printf(
+      "transfer to (8,9), 10 seeds x 50 episodes, mean steps per episode: primitives %.1f, with hallway options %.1f\n",
+      with_primitives, with_options);
 
   // --- 5. Export, import, and use the options from your own agent. ---
   save_options("hallway-options.json", built.options, *map);
@@ -138,8 +140,9 @@ int main() {
     for (int i = 0; i < out.duration; ++i) weight *= gamma;
     steps += out.duration;
     if (!loaded[best].is_primitive())
-      std::printf("  ran %s from %s: %d steps, ended by %s at %s\n", loaded[best].name().c_str(), cells(*map, {s}).c_str(),
-                  out.duration, out.ended_by == OptionEnd::option_terminated ? "its termination" : "the episode",
+      std::printf("  ran %s from %s: %d steps, ended by %s at %s\n", loaded[best].name().c_str(),
+                  cells(*map, {s}).c_str(), out.duration,
+                  out.ended_by == OptionEnd::option_terminated ? "its termination" : "the episode",
                   cells(*map, {out.next_state}).c_str());
     s = out.next_state;
     if (out.ended_by == OptionEnd::episode_terminated) break;

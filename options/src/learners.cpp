@@ -42,7 +42,9 @@ OptionLearner::OptionLearner(OptionSet options, OptionLearnerConfig config)
     : OptionLearner(options, config, OptionPolicyLearner(options, config.option_policy)) {}
 
 OptionLearner::OptionLearner(OptionSet options, OptionLearnerConfig config, OptionPolicyLearner option_values)
-    : options_(std::move(options)), config_(config), num_options_(options_.size()),
+    : options_(std::move(options)),
+      config_(config),
+      num_options_(options_.size()),
       policy_learner_(std::move(option_values)) {
   config_.validate();
   if (!policy_learner_.fits(options_))
@@ -102,7 +104,8 @@ OptionId OptionLearner::choose(StateId s, Rng& rng) {
     for (OptionId o : ids) best = std::max(best, q(s, o));
     for (OptionId o : ids)
       if (q(s, o) == best) greedy_.push_back(o);
-    chosen = greedy_.size() == 1 ? greedy_[0] : greedy_[static_cast<std::size_t>(rng.below(static_cast<int>(greedy_.size())))];
+    chosen = greedy_.size() == 1 ? greedy_[0]
+                                 : greedy_[static_cast<std::size_t>(rng.below(static_cast<int>(greedy_.size())))];
   }
   return chosen;
 }

@@ -22,7 +22,8 @@ void check_row(std::span<const double> row, int num_actions, const std::string& 
     throw ConfigError("policy", fmt::format("{}: {} probabilities for {} actions", where, row.size(), num_actions));
   double total = 0.0;
   for (double p : row) {
-    if (!(p >= 0.0 && p <= 1.0)) throw ConfigError("policy", fmt::format("{}: probability {} outside [0, 1]", where, p));
+    if (!(p >= 0.0 && p <= 1.0))
+      throw ConfigError("policy", fmt::format("{}: probability {} outside [0, 1]", where, p));
     total += p;
   }
   if (std::abs(total - 1.0) > 1e-9)
@@ -33,8 +34,12 @@ void check_row(std::span<const double> row, int num_actions, const std::string& 
 
 Option::Option(std::string name, std::span<const StateId> initiation, std::vector<double> termination,
                std::vector<double> policy, int num_states, int num_actions, StateId subgoal)
-    : name_(std::move(name)), num_states_(num_states), num_actions_(num_actions), subgoal_(subgoal),
-      termination_(std::move(termination)), policy_(std::move(policy)) {
+    : name_(std::move(name)),
+      num_states_(num_states),
+      num_actions_(num_actions),
+      subgoal_(subgoal),
+      termination_(std::move(termination)),
+      policy_(std::move(policy)) {
   check_sizes(num_states, num_actions);
   if (subgoal < -1 || subgoal >= num_states)
     throw ConfigError("subgoal", fmt::format("{} is outside [0, {}) (or -1 for none)", subgoal, num_states));
@@ -51,7 +56,8 @@ Option::Option(std::string name, std::span<const StateId> initiation, std::vecto
   for (double beta : termination_)
     if (!(beta >= 0.0 && beta <= 1.0)) throw ConfigError("termination", fmt::format("beta {} outside [0, 1]", beta));
   if (static_cast<long long>(policy_.size()) != static_cast<long long>(num_states) * num_actions)
-    throw ConfigError("policy", fmt::format("{} entries for {} states x {} actions", policy_.size(), num_states, num_actions));
+    throw ConfigError("policy",
+                      fmt::format("{} entries for {} states x {} actions", policy_.size(), num_states, num_actions));
   for (StateId s = 0; s < num_states; ++s)
     check_row(policy_row(s), num_actions, fmt::format("option '{}', state {}", name_, s));
 }
@@ -85,12 +91,13 @@ Option Option::to_subgoal(StateId subgoal, std::span<const StateId> initiation, 
   // beta = 1 everywhere but inside the initiation set: at the subgoal and on leaving I.
   std::vector<double> beta(static_cast<std::size_t>(num_states), 1.0);
   for (StateId s : init) {
-    if (s < 0 || s >= num_states) throw ConfigError("initiation", fmt::format("state {} is outside [0, {})", s, num_states));
+    if (s < 0 || s >= num_states)
+      throw ConfigError("initiation", fmt::format("state {} is outside [0, {})", s, num_states));
     beta[static_cast<std::size_t>(s)] = 0.0;
   }
   std::vector<double> policy(static_cast<std::size_t>(num_states * num_actions), 1.0 / num_actions);
-  return Option(fmt::format("subgoal-{}", subgoal), init, std::move(beta), std::move(policy), num_states,
-                num_actions, subgoal);
+  return Option(fmt::format("subgoal-{}", subgoal), init, std::move(beta), std::move(policy), num_states, num_actions,
+                subgoal);
 }
 
 bool Option::terminates(StateId s, Rng& rng) const noexcept {
@@ -107,7 +114,10 @@ ActionId Option::act(StateId s, Rng& rng) const noexcept {
   int support = 0;
   ActionId only = 0;
   for (ActionId a = 0; a < num_actions_; ++a)
-    if (row[a] > 0.0) { ++support; only = a; }
+    if (row[a] > 0.0) {
+      ++support;
+      only = a;
+    }
   if (support == 1) return only;
   // Inverse CDF in action order; the last action with positive mass absorbs rounding.
   const double u = rng.uniform();

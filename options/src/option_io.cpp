@@ -101,7 +101,12 @@ OptionSet options_from_json(std::string_view text, const std::string& source_nam
     int line = 1;
     int column = 1;
     for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') { ++line; column = 1; } else { ++column; }
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
     }
     throw ParseError(source_name, line, column, fmt::format("malformed JSON: {}", e.what()));
   }
@@ -133,7 +138,8 @@ OptionSet options_from_json(std::string_view text, const std::string& source_nam
     StateId subgoal = -1;
     const json& sg = r.field(entry, "subgoal", where);
     if (!sg.is_null())
-      subgoal = static_cast<StateId>(r.integer(r.field(sg, "state", where + ".subgoal"), where + ".subgoal.state", 0, num_states - 1));
+      subgoal = static_cast<StateId>(
+          r.integer(r.field(sg, "state", where + ".subgoal"), where + ".subgoal.state", 0, num_states - 1));
     std::vector<StateId> initiation;
     for (const json& s : r.array(r.field(entry, "initiation", where), where + ".initiation"))
       initiation.push_back(static_cast<StateId>(r.integer(s, where + ".initiation", 0, num_states - 1)));

@@ -27,7 +27,9 @@ void OptionPolicyConfig::validate() const {
 }
 
 OptionPolicyLearner::OptionPolicyLearner(const OptionSet& options, OptionPolicyConfig config)
-    : config_(config), num_states_(options.num_states()), num_actions_(options.num_actions()),
+    : config_(config),
+      num_states_(options.num_states()),
+      num_actions_(options.num_actions()),
       first_(options.num_actions()) {
   config_.validate();
   for (OptionId o = first_; o < options.size(); ++o) {

@@ -50,11 +50,12 @@ TEST_CASE("cli: --help on every subcommand exits 0 and documents its options") {
 
 TEST_CASE("cli: detect reproduces the golden run's first episodes and writes its files") {
   const fs::path dir = fresh_dir("detect");
-  const Result r = cli({"detect", "--env", "two-rooms", "--episodes", "5", "--seed", "1", "--format", "json", "--out",
-                        dir.string()});
+  const Result r = cli(
+      {"detect", "--env", "two-rooms", "--episodes", "5", "--seed", "1", "--format", "json", "--out", dir.string()});
   REQUIRE(r.code == 0);
   const json doc = json::parse(r.out);
-  const json golden = json::parse(subgoal::read_file(std::string(SUBGOAL_GOLDEN_DIR) + "/two_rooms_seed1_epsconst_history.json"));
+  const json golden =
+      json::parse(subgoal::read_file(std::string(SUBGOAL_GOLDEN_DIR) + "/two_rooms_seed1_epsconst_history.json"));
   const auto& history = doc["runs"][0]["sources"]["free-energy"]["history"];
   REQUIRE(history.size() == 5);
   for (int e = 0; e < 5; ++e) {
@@ -76,7 +77,8 @@ TEST_CASE("cli: detect reproduces the golden run's first episodes and writes its
   CHECK(manifest["config"]["seed"] == 1);
   CHECK(manifest["argv"][0] == "detect");
   // No temporary files are left behind.
-  for (const auto& entry : fs::directory_iterator(dir)) CHECK(entry.path().filename().string().find(".tmp") == std::string::npos);
+  for (const auto& entry : fs::directory_iterator(dir))
+    CHECK(entry.path().filename().string().find(".tmp") == std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -148,8 +150,18 @@ TEST_CASE("cli: a malformed map file is reported with file, line and column") {
 
 TEST_CASE("cli: compare gives identical results whatever the thread count") {
   const fs::path one = fresh_dir("compare1"), two = fresh_dir("compare2");
-  const std::vector<std::string> base = {"compare", "--envs", "two-rooms,hallway", "--sources", "free-energy,oracle,random",
-                                         "--slips", "0,0.33", "--runs", "3", "--episodes", "4", "--no-progress"};
+  const std::vector<std::string> base = {"compare",
+                                         "--envs",
+                                         "two-rooms,hallway",
+                                         "--sources",
+                                         "free-energy,oracle,random",
+                                         "--slips",
+                                         "0,0.33",
+                                         "--runs",
+                                         "3",
+                                         "--episodes",
+                                         "4",
+                                         "--no-progress"};
   auto with = [&](const fs::path& dir, const char* threads) {
     auto args = base;
     args.insert(args.end(), {"--threads", threads, "--out", dir.string()});

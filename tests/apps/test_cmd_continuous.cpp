@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cmd_continuous.hpp"
-#include "cli/figures.hpp"
 #include "cli/command.hpp"
+#include "cli/figures.hpp"
 #include "cli_test_helpers.hpp"
 #include "subgoal/error.hpp"
 
@@ -34,9 +34,9 @@ std::string slurp(const fs::path& p) {
 
 // A small, fast configuration.
 std::vector<std::string> small(const fs::path& out) {
-  return {"continuous", "--episodes", "3", "--runs", "2", "--seed", "5", "--max-steps", "40", "--hidden", "16,16",
-          "--dropout-passes", "6", "--neighbours", "4", "--checkpoints", "2,3", "--learning-starts", "20",
-          "--no-progress", "--out", out.string()};
+  return {"continuous", "--episodes",        "3",     "--runs",           "2",     "--seed",       "5", "--max-steps",
+          "40",         "--hidden",          "16,16", "--dropout-passes", "6",     "--neighbours", "4", "--checkpoints",
+          "2,3",        "--learning-starts", "20",    "--no-progress",    "--out", out.string()};
 }
 
 }  // namespace

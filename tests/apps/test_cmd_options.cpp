@@ -87,9 +87,26 @@ TEST_CASE("subgoal options: bad arguments name the parameter, exit 2 and write n
 
 TEST_CASE("subgoal train writes the table, results, manifest and a learning-curve PNG per room") {
   const std::string dir = fresh_dir_path("options-train");
-  const Result r = run_cli({"train", "--envs", "two-rooms", "--sources", "free-energy", "--learner", "intra-option-sarsa,smdp-q",
-                            "--runs", "2", "--episodes", "6", "--detection-episodes", "10", "--transfer", "1", "--window", "3",
-                            "--out", dir, "--no-progress"});
+  const Result r = run_cli({"train",
+                            "--envs",
+                            "two-rooms",
+                            "--sources",
+                            "free-energy",
+                            "--learner",
+                            "intra-option-sarsa,smdp-q",
+                            "--runs",
+                            "2",
+                            "--episodes",
+                            "6",
+                            "--detection-episodes",
+                            "10",
+                            "--transfer",
+                            "1",
+                            "--window",
+                            "3",
+                            "--out",
+                            dir,
+                            "--no-progress"});
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.out.find("primitives") != std::string::npos);
@@ -113,9 +130,10 @@ TEST_CASE("subgoal train writes the table, results, manifest and a learning-curv
 TEST_CASE("subgoal train gives the same numbers on 1 and 2 threads") {
   auto run_with = [](const std::string& threads) {
     const std::string dir = fresh_dir_path("options-train-threads-" + threads);
-    const Result r = run_cli({"train", "--envs", "two-rooms", "--sources", "free-energy", "--runs", "3", "--episodes", "5",
-                              "--detection-episodes", "5", "--transfer", "1", "--window", "2", "--threads", threads,
-                              "--out", dir, "--no-progress"});
+    const Result r = run_cli({"train",     "--envs",     "two-rooms",  "--sources", "free-energy",
+                              "--runs",    "3",          "--episodes", "5",         "--detection-episodes",
+                              "5",         "--transfer", "1",          "--window",  "2",
+                              "--threads", threads,      "--out",      dir,         "--no-progress"});
     REQUIRE(r.code == 0);
     json doc = read_json(dir + "/results.json");
     fs::remove_all(dir);
@@ -131,18 +149,12 @@ TEST_CASE("subgoal train: bad arguments name the parameter, exit 2 and write not
     std::string parameter;
   };
   const std::vector<Case> cases = {
-      {{"--learner", "bogus"}, "learner"},
-      {{"--runs", "0"}, "runs"},
-      {{"--episodes", "0"}, "episodes"},
-      {{"--sources", "nope"}, "sources"},
-      {{"--transfer-goals", "0,0"}, "goal"},
-      {{"--transfer-goals", "1,x"}, "transfer-goals"},
-      {{"--transfer", "4"}, "transfer"},
-      {{"--window", "500"}, "near-optimal-window"},
-      {{"--format", "xml"}, "format"},
-      {{"--envs", "nowhere"}, "envs"},
-      {{"--discount", "1.5"}, "discount"},
-      {{"--option-policy", "x"}, "option-policy"},
+      {{"--learner", "bogus"}, "learner"},   {{"--runs", "0"}, "runs"},
+      {{"--episodes", "0"}, "episodes"},     {{"--sources", "nope"}, "sources"},
+      {{"--transfer-goals", "0,0"}, "goal"}, {{"--transfer-goals", "1,x"}, "transfer-goals"},
+      {{"--transfer", "4"}, "transfer"},     {{"--window", "500"}, "near-optimal-window"},
+      {{"--format", "xml"}, "format"},       {{"--envs", "nowhere"}, "envs"},
+      {{"--discount", "1.5"}, "discount"},   {{"--option-policy", "x"}, "option-policy"},
       {{"--threads", "-1"}, "threads"},
   };
   for (const Case& c : cases) {

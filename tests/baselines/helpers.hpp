@@ -10,13 +10,13 @@
 #include <string_view>
 #include <vector>
 
-#include "subgoal/transition_graph.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/episode.hpp"
 #include "subgoal/grid_map.hpp"
 #include "subgoal/grid_world.hpp"
 #include "subgoal/sarsa.hpp"
 #include "subgoal/source.hpp"
+#include "subgoal/transition_graph.hpp"
 
 namespace subgoal::test {
 
@@ -144,8 +144,9 @@ inline StateId same_state(StateId s) { return s; }
 /// `state_map` and actions with `action_map`. The learner view holds, for each observed (s, a),
 /// the recorded Q(s, a) after the update (all the free-energy source reads) and the epsilon.
 template <class StateMap = StateId (*)(StateId), class ActionMap = ActionId (*)(ActionId)>
-void replay(SubgoalSource& source, const Experience& experience, StateMap state_map = same_state,
-            ActionMap action_map = [](ActionId a) { return a; }) {
+void replay(
+    SubgoalSource& source, const Experience& experience, StateMap state_map = same_state,
+    ActionMap action_map = [](ActionId a) { return a; }) {
   const int n = source.num_states();
   const int actions = source.context().num_actions;
   std::vector<double> table(static_cast<std::size_t>(n * actions), 0.0);

@@ -36,7 +36,8 @@ std::vector<double> naive_betweenness(const CompactGraph& g) {
           d[static_cast<std::size_t>(v)] = d[static_cast<std::size_t>(u)] + 1;
           queue.push_back(v);
         }
-        if (d[static_cast<std::size_t>(v)] == d[static_cast<std::size_t>(u)] + 1) c[static_cast<std::size_t>(v)] += c[static_cast<std::size_t>(u)];
+        if (d[static_cast<std::size_t>(v)] == d[static_cast<std::size_t>(u)] + 1)
+          c[static_cast<std::size_t>(v)] += c[static_cast<std::size_t>(u)];
       }
     }
   }
@@ -186,68 +187,71 @@ TEST_CASE("betweenness: sampled mode uses the context seed and falls back to exa
 }
 
 TEST_SUITE("slow") {
-TEST_CASE("betweenness: the Brandes-Pich estimate is unbiased and its error shrinks with K") {
-  // The graph SARSA observes in 30 episodes of 200 steps on an open 20 x 20 grid.
-  const auto map = open_grid(20, 20);
-  const auto experience = test::record_experience(map, 30, 4, 0.33, 200);
-  const TransitionCounts counts = test::counts_of(experience, map->num_states());
-  const CompactGraph g = compact_graph(counts, GraphKind::undirected);
-  const int n = g.num_vertices();
-  REQUIRE(n > 100);
-  const auto exact = exact_betweenness(g);
-  const double exact_sum = std::accumulate(exact.begin(), exact.end(), 0.0);
-  // y_p = the single-pivot estimate from p. The K-pivot estimate is the mean of y_p over K pivots
-  // drawn without replacement, so its exact mean is the mean of y_p over all p and its exact
-  // variance var_p(y) / K * (n - K) / (n - 1) (finite-population correction).
-  std::vector<std::vector<double>> single(static_cast<std::size_t>(n));
-  for (int p = 0; p < n; ++p) {
-    const int one[] = {p};
-    single[static_cast<std::size_t>(p)] = pivot_betweenness(g, one);
-  }
-  std::vector<double> population_var(static_cast<std::size_t>(n), 0.0);
-  for (int v = 0; v < n; ++v) {
-    double m = 0.0;
-    for (int p = 0; p < n; ++p) m += single[static_cast<std::size_t>(p)][static_cast<std::size_t>(v)];
-    m /= n;
-    CHECK(m == doctest::Approx(exact[static_cast<std::size_t>(v)]).epsilon(1e-12));
-    double var = 0.0;
+  TEST_CASE("betweenness: the Brandes-Pich estimate is unbiased and its error shrinks with K") {
+    // The graph SARSA observes in 30 episodes of 200 steps on an open 20 x 20 grid.
+    const auto map = open_grid(20, 20);
+    const auto experience = test::record_experience(map, 30, 4, 0.33, 200);
+    const TransitionCounts counts = test::counts_of(experience, map->num_states());
+    const CompactGraph g = compact_graph(counts, GraphKind::undirected);
+    const int n = g.num_vertices();
+    REQUIRE(n > 100);
+    const auto exact = exact_betweenness(g);
+    const double exact_sum = std::accumulate(exact.begin(), exact.end(), 0.0);
+    // y_p = the single-pivot estimate from p. The K-pivot estimate is the mean of y_p over K pivots
+    // drawn without replacement, so its exact mean is the mean of y_p over all p and its exact
+    // variance var_p(y) / K * (n - K) / (n - 1) (finite-population correction).
+    std::vector<std::vector<double>> single(static_cast<std::size_t>(n));
     for (int p = 0; p < n; ++p) {
-      const double d = single[static_cast<std::size_t>(p)][static_cast<std::size_t>(v)] - m;
-      var += d * d;
+      const int one[] = {p};
+      single[static_cast<std::size_t>(p)] = pivot_betweenness(g, one);
     }
-    population_var[static_cast<std::size_t>(v)] = var / n;
-  }
-  const auto top = static_cast<int>(std::max_element(exact.begin(), exact.end()) - exact.begin());
-  const int draws = 400;
-  double previous_error = 1e300;
-  for (int k : {4, 16, 64}) {
-    std::vector<double> mean(static_cast<std::size_t>(n), 0.0);
-    double relative_l1 = 0.0;
-    int top_near = 0;
-    for (int d = 0; d < draws; ++d) {
-      Rng rng(derive_seed(99, static_cast<std::uint64_t>(d)));
-      const auto est = pivot_betweenness(g, draw_pivots(n, k, rng));
-      double err = 0.0;
-      for (int v = 0; v < n; ++v) {
-        mean[static_cast<std::size_t>(v)] += est[static_cast<std::size_t>(v)] / draws;
-        err += std::abs(est[static_cast<std::size_t>(v)] - exact[static_cast<std::size_t>(v)]);
-      }
-      relative_l1 += err / exact_sum / draws;
-      const auto arg = static_cast<int>(std::max_element(est.begin(), est.end()) - est.begin());
-      if (chebyshev(map->cell(g.states[static_cast<std::size_t>(arg)]), map->cell(g.states[static_cast<std::size_t>(top)])) <= 1) ++top_near;
-    }
-    // Unbiasedness: at every vertex the mean of 400 estimates lies within 5 exact standard errors
-    // of the exact value (5 sigma keeps the family-wise false-alarm rate small for n ~ 400).
-    int outside = 0;
+    std::vector<double> population_var(static_cast<std::size_t>(n), 0.0);
     for (int v = 0; v < n; ++v) {
-      const double se = std::sqrt(population_var[static_cast<std::size_t>(v)] / k * (n - k) / (n - 1.0) / draws);
-      if (std::abs(mean[static_cast<std::size_t>(v)] - exact[static_cast<std::size_t>(v)]) > 5.0 * se + 1e-12) ++outside;
+      double m = 0.0;
+      for (int p = 0; p < n; ++p) m += single[static_cast<std::size_t>(p)][static_cast<std::size_t>(v)];
+      m /= n;
+      CHECK(m == doctest::Approx(exact[static_cast<std::size_t>(v)]).epsilon(1e-12));
+      double var = 0.0;
+      for (int p = 0; p < n; ++p) {
+        const double d = single[static_cast<std::size_t>(p)][static_cast<std::size_t>(v)] - m;
+        var += d * d;
+      }
+      population_var[static_cast<std::size_t>(v)] = var / n;
     }
-    MESSAGE("pivots K=" << k << " of n=" << n << ": mean relative L1 error " << relative_l1
-                        << ", argmax within 1 cell of the exact argmax in " << top_near << "/" << draws);
-    CHECK(outside == 0);
-    CHECK(relative_l1 < previous_error);
-    previous_error = relative_l1;
+    const auto top = static_cast<int>(std::max_element(exact.begin(), exact.end()) - exact.begin());
+    const int draws = 400;
+    double previous_error = 1e300;
+    for (int k : {4, 16, 64}) {
+      std::vector<double> mean(static_cast<std::size_t>(n), 0.0);
+      double relative_l1 = 0.0;
+      int top_near = 0;
+      for (int d = 0; d < draws; ++d) {
+        Rng rng(derive_seed(99, static_cast<std::uint64_t>(d)));
+        const auto est = pivot_betweenness(g, draw_pivots(n, k, rng));
+        double err = 0.0;
+        for (int v = 0; v < n; ++v) {
+          mean[static_cast<std::size_t>(v)] += est[static_cast<std::size_t>(v)] / draws;
+          err += std::abs(est[static_cast<std::size_t>(v)] - exact[static_cast<std::size_t>(v)]);
+        }
+        relative_l1 += err / exact_sum / draws;
+        const auto arg = static_cast<int>(std::max_element(est.begin(), est.end()) - est.begin());
+        if (chebyshev(map->cell(g.states[static_cast<std::size_t>(arg)]),
+                      map->cell(g.states[static_cast<std::size_t>(top)])) <= 1)
+          ++top_near;
+      }
+      // Unbiasedness: at every vertex the mean of 400 estimates lies within 5 exact standard errors
+      // of the exact value (5 sigma keeps the family-wise false-alarm rate small for n ~ 400).
+      int outside = 0;
+      for (int v = 0; v < n; ++v) {
+        const double se = std::sqrt(population_var[static_cast<std::size_t>(v)] / k * (n - k) / (n - 1.0) / draws);
+        if (std::abs(mean[static_cast<std::size_t>(v)] - exact[static_cast<std::size_t>(v)]) > 5.0 * se + 1e-12)
+          ++outside;
+      }
+      MESSAGE("pivots K=" << k << " of n=" << n << ": mean relative L1 error " << relative_l1
+                          << ", argmax within 1 cell of the exact argmax in " << top_near << "/" << draws);
+      CHECK(outside == 0);
+      CHECK(relative_l1 < previous_error);
+      previous_error = relative_l1;
+    }
   }
-}
 }

@@ -52,9 +52,9 @@ void check_output(const SubgoalSource& s) {
 
 TEST_CASE("conformance: the registry lists every baseline once, with a summary") {
   const SourceRegistry registry = full_registry();
-  for (const char* name : {"free-energy", "visit-frequency", "betweenness", "q-cut", "l-cut", "relative-novelty",
-                           "covering-options", "eigenoptions", "oracle", "random", "free-energy-rate",
-                           "free-energy-entry", "free-energy-entry-rate"}) {
+  for (const char* name :
+       {"free-energy", "visit-frequency", "betweenness", "q-cut", "l-cut", "relative-novelty", "covering-options",
+        "eigenoptions", "oracle", "random", "free-energy-rate", "free-energy-entry", "free-energy-entry-rate"}) {
     INFO(name);
     CHECK(registry.contains(name));
     CHECK(!registry.find(name).summary.empty());
@@ -105,7 +105,8 @@ TEST_CASE("conformance: every source on every built-in room") {
       SubgoalSource* alone[] = {again.get()};
       const auto records_again = run(env, alone, 2, 3);
       CHECK(same_bits(again->scores(), fresh->scores()));
-      for (std::size_t e = 0; e < records.size(); ++e) CHECK(records_again[e].sources[0].subgoals == records[e].sources[1].subgoals);
+      for (std::size_t e = 0; e < records.size(); ++e)
+        CHECK(records_again[e].sources[0].subgoals == records[e].sources[1].subgoals);
 
       // Bad ids throw std::out_of_range and leave the source unchanged.
       const std::vector<double> before(fresh->scores().begin(), fresh->scores().end());

@@ -66,9 +66,15 @@ TEST_CASE("free-energy variants: scores follow from the faithful model changes")
     for (std::size_t s = 0; s < e.mc.size(); ++s) {
       double expected = 0.0;
       switch (variant) {
-        case FreeEnergyVariant::rate: expected = e.entries[s] >= min_visits ? e.mc[s] / e.entries[s] : 0.0; break;
-        case FreeEnergyVariant::entry: expected = e.entry_mc[s]; break;
-        case FreeEnergyVariant::entry_rate: expected = e.moves[s] >= min_visits ? e.entry_mc[s] / e.moves[s] : 0.0; break;
+        case FreeEnergyVariant::rate:
+          expected = e.entries[s] >= min_visits ? e.mc[s] / e.entries[s] : 0.0;
+          break;
+        case FreeEnergyVariant::entry:
+          expected = e.entry_mc[s];
+          break;
+        case FreeEnergyVariant::entry_rate:
+          expected = e.moves[s] >= min_visits ? e.entry_mc[s] / e.moves[s] : 0.0;
+          break;
       }
       INFO("state " << s);
       CHECK(source.scores()[s] == expected);
@@ -85,7 +91,8 @@ TEST_CASE("free-energy variants: parameters are split between the variant and th
   const auto c = FreeEnergyVariantConfig::from_params(FreeEnergyVariant::rate, {{"min-visits", "9"}, {"alpha", "3"}});
   CHECK(c.min_visits == 9);
   CHECK(c.free_energy.alpha == 3.0);
-  CHECK(FreeEnergyVariantConfig::from_params(FreeEnergyVariant::entry_rate, {{"nms-radius", "2"}}).free_energy.postprocess.nms_radius == 2);
+  CHECK(FreeEnergyVariantConfig::from_params(FreeEnergyVariant::entry_rate, {{"nms-radius", "2"}})
+            .free_energy.postprocess.nms_radius == 2);
   CHECK_THROWS_AS(FreeEnergyVariantConfig::from_params(FreeEnergyVariant::rate, {{"min-visits", "0"}}), ConfigError);
   CHECK_THROWS_AS(FreeEnergyVariantConfig::from_params(FreeEnergyVariant::rate, {{"minvisits", "3"}}), ConfigError);
   // The entry count has no minimum-visit rule, so the key is unknown there.

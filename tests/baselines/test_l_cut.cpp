@@ -66,7 +66,8 @@ TEST_CASE("l-cut: the spectral cut is never better than the exhaustive optimum, 
     for (const auto& s : experience[0].steps) {
       states.push_back(s.transition.state);
       states.push_back(s.transition.next_state);
-      if (s.transition.state != s.transition.next_state) steps.push_back({s.transition.state, s.transition.next_state, 1.0});
+      if (s.transition.state != s.transition.next_state)
+        steps.push_back({s.transition.state, s.transition.next_state, 1.0});
     }
     std::sort(states.begin(), states.end());
     states.erase(std::unique(states.begin(), states.end()), states.end());

@@ -74,7 +74,8 @@ TEST_CASE("covering options: a tree, and the second option after joining the fir
       if (u < v) joined.push_back({g.states[static_cast<std::size_t>(u)], g.states[static_cast<std::size_t>(v)], 1.0});
     }
   }
-  joined.push_back({g.states[static_cast<std::size_t>(two.pairs[0].first)], g.states[static_cast<std::size_t>(two.pairs[0].second)], 1.0});
+  joined.push_back({g.states[static_cast<std::size_t>(two.pairs[0].first)],
+                    g.states[static_cast<std::size_t>(two.pairs[0].second)], 1.0});
   const CompactGraph augmented = make_compact_graph(map->num_states(), g.states, joined, GraphKind::undirected);
   const EigenPairs f = laplacian_eigenpairs(augmented, 1, LaplacianKind::unnormalized, EigenMethod::dense);
   Eigen::Index lo = 0;
@@ -98,10 +99,12 @@ TEST_CASE("laplacian family: dense and iterative solvers give the same subgoals 
 TEST_CASE("laplacian family: detect=postprocess runs Otsu + NMS on the scores") {
   const auto map = test::parse_map(test::two_rooms_text);
   const auto experience = test::record_experience(map, 5, 2);
-  const auto config = LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {{"detect", "postprocess"}});
+  const auto config =
+      LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {{"detect", "postprocess"}});
   LaplacianOptionsSource source(test::context_for(map), config);
   test::replay(source, experience);
-  const Detection expected = detect_subgoals(source.scores(), map->cells(), map->rows(), map->cols(), source.postprocess());
+  const Detection expected =
+      detect_subgoals(source.scores(), map->cells(), map->rows(), map->cols(), source.postprocess());
   CHECK(source.subgoals() == expected.subgoals);
   CHECK(!source.extremes().empty());
 }
@@ -110,8 +113,11 @@ TEST_CASE("laplacian family: parameters") {
   const auto c = LaplacianOptionsConfig::from_params(LaplacianFamily::eigenoptions, {{"eigenvectors", "3"}});
   CHECK(c.count == 3);
   CHECK(c.laplacian == LaplacianKind::normalized);
-  CHECK(LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {}).laplacian == LaplacianKind::unnormalized);
-  CHECK_THROWS_AS(LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {{"eigenvectors", "3"}}), ConfigError);
+  CHECK(LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {}).laplacian ==
+        LaplacianKind::unnormalized);
+  CHECK_THROWS_AS(LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {{"eigenvectors", "3"}}),
+                  ConfigError);
   CHECK_THROWS_AS(LaplacianOptionsConfig::from_params(LaplacianFamily::eigenoptions, {{"options", "3"}}), ConfigError);
-  CHECK_THROWS_AS(LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {{"options", "0"}}), ConfigError);
+  CHECK_THROWS_AS(LaplacianOptionsConfig::from_params(LaplacianFamily::covering_options, {{"options", "0"}}),
+                  ConfigError);
 }

@@ -69,7 +69,8 @@ TEST_CASE("random: postprocess mode draws uniform scores through Otsu + NMS") {
   RandomSource source(test::context_for(map, 9), config);
   test::feed_path(source, {0});
   for (double v : source.scores()) CHECK((v >= 0.0 && v < 1.0));
-  const Detection expected = detect_subgoals(source.scores(), map->cells(), map->rows(), map->cols(), source.postprocess());
+  const Detection expected =
+      detect_subgoals(source.scores(), map->cells(), map->rows(), map->cols(), source.postprocess());
   CHECK(source.subgoals() == expected.subgoals);
   CHECK(!source.subgoals().empty());
   CHECK_THROWS_AS(RandomConfig::from_params({{"count", "-1"}}), ConfigError);

@@ -13,8 +13,7 @@ using namespace subgoal::continuous;
 
 namespace {
 
-ContinuousTransition step_at(Vec2 s, ActionId a, double r, Vec2 next, bool terminated = false,
-                             bool truncated = false) {
+ContinuousTransition step_at(Vec2 s, ActionId a, double r, Vec2 next, bool terminated = false, bool truncated = false) {
   ContinuousTransition t;
   t.state = s;
   t.action = a;

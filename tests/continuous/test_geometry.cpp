@@ -28,18 +28,18 @@ void expect_config_error(F&& f, const std::string& parameter, const std::string&
 }  // namespace
 
 TEST_CASE("segment intersection covers crossings, touching and collinear overlap") {
-  CHECK(segments_intersect({0, 0}, {1, 1}, {0, 1}, {1, 0}));         // proper crossing
-  CHECK_FALSE(segments_intersect({0, 0}, {1, 0}, {0, 1}, {1, 1}));   // parallel, apart
-  CHECK(segments_intersect({0, 0}, {1, 0}, {1, 0}, {1, 5}));         // touching an end point
-  CHECK(segments_intersect({0, 0}, {2, 0}, {1, 0}, {3, 0}));         // collinear overlap
-  CHECK_FALSE(segments_intersect({0, 0}, {1, 0}, {2, 0}, {3, 0}));   // collinear, disjoint
+  CHECK(segments_intersect({0, 0}, {1, 1}, {0, 1}, {1, 0}));              // proper crossing
+  CHECK_FALSE(segments_intersect({0, 0}, {1, 0}, {0, 1}, {1, 1}));        // parallel, apart
+  CHECK(segments_intersect({0, 0}, {1, 0}, {1, 0}, {1, 5}));              // touching an end point
+  CHECK(segments_intersect({0, 0}, {2, 0}, {1, 0}, {3, 0}));              // collinear overlap
+  CHECK_FALSE(segments_intersect({0, 0}, {1, 0}, {2, 0}, {3, 0}));        // collinear, disjoint
   CHECK_FALSE(segments_intersect({0, 0}, {1, 0}, {0.5, 0.1}, {0.5, 1}));  // stops short
   CHECK(segments_intersect({0.5, 0.3}, {0.5, 0.3}, {0.5, 0}, {0.5, 1}));  // a point on a segment
 }
 
 TEST_CASE("segment against rectangle: through, inside, touching, missing") {
   const Rect r{1, 1, 2, 2};
-  CHECK(segment_meets_rect({0, 1.5}, {3, 1.5}, r));   // passes through without an end inside
+  CHECK(segment_meets_rect({0, 1.5}, {3, 1.5}, r));  // passes through without an end inside
   CHECK(segment_meets_rect({1.5, 1.5}, {1.6, 1.6}, r));
   CHECK(segment_meets_rect({0, 1}, {0.5, 1}, Rect{0.5, 0, 1, 1}));  // touches a corner
   CHECK_FALSE(segment_meets_rect({0, 0}, {0.9, 0.9}, r));

@@ -15,9 +15,9 @@ using namespace subgoal::continuous;
 TEST_CASE("eq. 15 by counting: fractions of argmax columns, ties split, floor renormalised") {
   Matrix s(3, 4);
   // pass:   0    1    2    3
-  s << 1.0, 0.0, 2.0, 5.0,   // a0 wins pass 0 and ties pass 3 with a2
-      0.0, 3.0, 1.0, 0.0,    // a1 wins pass 1
-      0.5, 1.0, 4.0, 5.0;    // a2 wins pass 2, ties pass 3
+  s << 1.0, 0.0, 2.0, 5.0,  // a0 wins pass 0 and ties pass 3 with a2
+      0.0, 3.0, 1.0, 0.0,   // a1 wins pass 1
+      0.5, 1.0, 4.0, 5.0;   // a2 wins pass 2, ties pass 3
   std::array<double, 3> pi{};
   dropout_thompson(s, pi);
   CHECK(pi[0] == doctest::Approx(0.375));
@@ -161,7 +161,8 @@ TEST_CASE("aggregation space: neighbours in the disc, replay counts and the eq. 
   for (std::size_t k = 0; k < ev.points.size(); ++k) {
     std::array<int, 4> brute{};
     for (int i = 0; i < dqn.buffer().size(); ++i)
-      if (distance(dqn.buffer()[i].state, ev.points[k]) <= 0.1) ++brute[static_cast<std::size_t>(dqn.buffer()[i].action)];
+      if (distance(dqn.buffer()[i].state, ev.points[k]) <= 0.1)
+        ++brute[static_cast<std::size_t>(dqn.buffer()[i].action)];
     CHECK(ev.counts[k] == brute);
     const auto q = dqn.q_values(ev.points[k]);
     for (int a = 0; a < 4; ++a) {

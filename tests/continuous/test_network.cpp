@@ -153,7 +153,9 @@ TEST_CASE("DQN loss gradient (Huber, n-step targets, terminal and bootstrapped) 
       const std::array<Vec2, 1> p{t.state};
       const std::array<Vec2, 1> pn{t.next_state};
       const double q = net.forward(dqn.encode(p))(t.action, 0);
-      const double y = t.terminated ? t.reward : t.reward + std::pow(0.9, t.steps) * target.forward(dqn.encode(pn)).col(0).maxCoeff();
+      const double y = t.terminated
+                           ? t.reward
+                           : t.reward + std::pow(0.9, t.steps) * target.forward(dqn.encode(pn)).col(0).maxCoeff();
       const double d = q - y;
       total += std::abs(d) <= 1.0 ? 0.5 * d * d : std::abs(d) - 0.5;
     }

@@ -45,8 +45,7 @@ struct FakeLearner {
   double epsilon = 0.3;
   std::vector<double> q;
   FakeLearner(int states, int actions, double eps = 0.3)
-      : num_states(states), num_actions(actions), epsilon(eps),
-        q(static_cast<std::size_t>(states * actions), 0.0) {}
+      : num_states(states), num_actions(actions), epsilon(eps), q(static_cast<std::size_t>(states * actions), 0.0) {}
   void set(StateId s, ActionId a, double value) { q[static_cast<std::size_t>(s * num_actions + a)] = value; }
   QTableView view() const { return {q.data(), num_states, num_actions, epsilon}; }
 };

@@ -29,12 +29,12 @@ double binomial_ratio(int a, int b, int k) {
 
 struct Measured {
   int runs = 0;
-  int hits = 0;            // a subgoal within Chebyshev distance 1 of the doorway
-  int door_hits = 0;       // a subgoal on the doorway cell itself
-  double chance = 0.0;     // expected hit rate of as many random non-goal free cells
-  double precision = 0.0;  // mean over runs of precision at tolerance 1 (0 when nothing detected)
+  int hits = 0;                                // a subgoal within Chebyshev distance 1 of the doorway
+  int door_hits = 0;                           // a subgoal on the doorway cell itself
+  double chance = 0.0;                         // expected hit rate of as many random non-goal free cells
+  double precision = 0.0;                      // mean over runs of precision at tolerance 1 (0 when nothing detected)
   double precision_sd = 0.0, chance_sd = 0.0;  // per-run standard deviations
-  long long detected = 0, correct = 0;  // pooled over runs
+  long long detected = 0, correct = 0;         // pooled over runs
   long long non_goal_detected = 0;
   int goal_detected = 0;
   int empty = 0;
@@ -50,8 +50,7 @@ Measured measure(const std::string& preset, int seeds) {
   // Free non-goal cells within one cell of the doorway (5,6): rows 4..6 x cols 5..7 minus the walls
   // (4,6) and (6,6) = 7 of the 100 non-goal free cells.
   int near = 0;
-  for (StateId s = 0; s < map->num_states(); ++s)
-    near += s != map->goal() && chebyshev(map->cell(s), Cell{5, 6}) <= 1;
+  for (StateId s = 0; s < map->num_states(); ++s) near += s != map->goal() && chebyshev(map->cell(s), Cell{5, 6}) <= 1;
   REQUIRE(near == 7);
   const int pool = map->num_states() - 1;
   REQUIRE(pool == 100);
@@ -73,8 +72,10 @@ Measured measure(const std::string& preset, int seeds) {
     int non_goal = 0;
     for (StateId s : final_subgoals) {
       cells.push_back(map->cell(s));
-      if (s == map->goal()) ++r.goal_detected;
-      else ++non_goal;
+      if (s == map->goal())
+        ++r.goal_detected;
+      else
+        ++non_goal;
     }
     ++r.runs;
     r.hits += hits_any_doorway(cells, truth, 1);
@@ -106,8 +107,8 @@ void report_and_pin(const std::string& preset, const Measured& r, double pinned_
   const double hit = static_cast<double>(r.hits) / r.runs;
   const double door = static_cast<double>(r.door_hits) / r.runs;
   MESSAGE(preset << ": doorway hit (within 1 cell) " << hit << " +- " << standard_error(hit, r.runs)
-                 << ", doorway cell itself " << door << ", chance for as many random non-goal cells "
-                 << r.chance << ", mean precision (tol 1) " << r.precision << ", pooled precision "
+                 << ", doorway cell itself " << door << ", chance for as many random non-goal cells " << r.chance
+                 << ", mean precision (tol 1) " << r.precision << ", pooled precision "
                  << static_cast<double>(r.correct) / static_cast<double>(r.detected) << ", mean subgoals "
                  << static_cast<double>(r.detected) / r.runs << " (goal detected in " << r.goal_detected
                  << " runs, none in " << r.empty << ")");

@@ -327,7 +327,8 @@ TEST_CASE("free energy: phi(s) for L = 2 is the 3x3 block of free cells, walls i
   // An interior cell: the full 3x3 block.
   CHECK(phi(3, 3).size() == 9);
   // Beside the doorway: (5,5)'s block has (4,6) and (6,6) walls, keeps the doorway (5,6).
-  std::vector<StateId> expect = {id(*m, 4, 4), id(*m, 4, 5), id(*m, 5, 4), id(*m, 5, 5), id(*m, 5, 6), id(*m, 6, 4), id(*m, 6, 5)};
+  std::vector<StateId> expect = {id(*m, 4, 4), id(*m, 4, 5), id(*m, 5, 4), id(*m, 5, 5),
+                                 id(*m, 5, 6), id(*m, 6, 4), id(*m, 6, 5)};
   CHECK(phi(5, 5) == expect);
   // The doorway itself: both rooms' columns 5 and 7, rows 4..6.
   expect = {id(*m, 4, 5), id(*m, 4, 7), id(*m, 5, 5), id(*m, 5, 6), id(*m, 5, 7), id(*m, 6, 5), id(*m, 6, 7)};
@@ -382,8 +383,8 @@ TEST_CASE("free energy: the statistics n, S1, S2 after known updates") {
   }
   const ActionStats& st = src.stats(0, 1);
   CHECK(st.n == 3);
-  CHECK(st.s1 == 2.0);    // 1 + 3 - 2
-  CHECK(st.s2 == 14.0);   // 1 + 9 + 4
+  CHECK(st.s1 == 2.0);   // 1 + 3 - 2
+  CHECK(st.s2 == 14.0);  // 1 + 9 + 4
   CHECK(st.q == -2.0);
   // Other pairs are untouched.
   for (StateId s = 0; s < m->num_states(); ++s)
@@ -416,7 +417,9 @@ TEST_CASE("free energy: with a real learner, the statistics count its updates an
   struct Recorder {
     std::vector<std::vector<double>> values;
     void on_episode_begin(StateId, const Sarsa&) {}
-    void on_step(const Transition& t, const Sarsa& l) { values[static_cast<std::size_t>(t.state * 4 + t.action)].push_back(l.q(t.state, t.action)); }
+    void on_step(const Transition& t, const Sarsa& l) {
+      values[static_cast<std::size_t>(t.state * 4 + t.action)].push_back(l.q(t.state, t.action));
+    }
     void on_episode_end(const EpisodeSummary&, const Sarsa&) {}
   } rec{std::vector<std::vector<double>>(static_cast<std::size_t>(env.num_states() * 4))};
   Rng rng(seed);
@@ -453,7 +456,8 @@ TEST_CASE("free energy: a fresh source is exactly tied (F = ln 4 in both spaces)
     CHECK(e.main.free_energy == doctest::Approx(std::log(4.0)).epsilon(1e-14));
     CHECK(e.aggregation.free_energy == e.main.free_energy);
     CHECK(e.best == Space::main);
-    for (int a = 0; a < 4; ++a) CHECK(e.main.pi_star[static_cast<std::size_t>(a)] == doctest::Approx(0.25).epsilon(1e-14));
+    for (int a = 0; a < 4; ++a)
+      CHECK(e.main.pi_star[static_cast<std::size_t>(a)] == doctest::Approx(0.25).epsilon(1e-14));
   }
   CHECK(std::all_of(src.model_changes().begin(), src.model_changes().end(), [](double v) { return v == 0.0; }));
 }
@@ -470,27 +474,30 @@ TEST_CASE("free energy: the source's evaluate composes aggregate_stats and evalu
   const FreeEnergyConfig cfg;
   int agg = 0;
   // Several epsilons, revisited, so a stale main-space cache entry would show.
-  for (const double eps : {0.3, 0.1, 0.3, 1.0, 0.0, 0.3}) for (StateId s = 0; s < m->num_states(); ++s) {
-    CAPTURE(eps);
-    CAPTURE(s);
-    const StateEvaluation e = src.evaluate(s, eps);
-    std::vector<ActionStats> own(4);
-    for (ActionId a = 0; a < 4; ++a) own[static_cast<std::size_t>(a)] = src.stats(s, a);
-    std::vector<const ActionStats*> rows;
-    for (StateId t : src.neighbourhood(s)) rows.push_back(&src.stats(t, 0));
-    std::vector<ActionStats> pooled(4);
-    aggregate_stats(rows, 4, pooled);
-    const SpaceEvaluation nm = naive_space(own, nullptr, eps, cfg);
-    const SpaceEvaluation ng = naive_space(pooled, nm.pi_ts.data(), eps, cfg);
-    CHECK(std::fabs(e.main.free_energy - nm.free_energy) < 1e-11);
-    CHECK(std::fabs(e.aggregation.free_energy - ng.free_energy) < 1e-11);
-    for (int a = 0; a < 4; ++a) CHECK(e.aggregation.q[static_cast<std::size_t>(a)] == doctest::Approx(pooled[static_cast<std::size_t>(a)].q).epsilon(1e-14));
-    // eq. 29 with the tolerance: Main wins when F_main <= F_agg + 1e-9.
-    const Space expect = e.main.free_energy <= e.aggregation.free_energy + 1e-9 ? Space::main : Space::aggregation;
-    CHECK(e.best == expect);
-    agg += e.best == Space::aggregation && eps == 0.3;
-  }
-  CHECK(agg > 0);                     // both choices occur
+  for (const double eps : {0.3, 0.1, 0.3, 1.0, 0.0, 0.3})
+    for (StateId s = 0; s < m->num_states(); ++s) {
+      CAPTURE(eps);
+      CAPTURE(s);
+      const StateEvaluation e = src.evaluate(s, eps);
+      std::vector<ActionStats> own(4);
+      for (ActionId a = 0; a < 4; ++a) own[static_cast<std::size_t>(a)] = src.stats(s, a);
+      std::vector<const ActionStats*> rows;
+      for (StateId t : src.neighbourhood(s)) rows.push_back(&src.stats(t, 0));
+      std::vector<ActionStats> pooled(4);
+      aggregate_stats(rows, 4, pooled);
+      const SpaceEvaluation nm = naive_space(own, nullptr, eps, cfg);
+      const SpaceEvaluation ng = naive_space(pooled, nm.pi_ts.data(), eps, cfg);
+      CHECK(std::fabs(e.main.free_energy - nm.free_energy) < 1e-11);
+      CHECK(std::fabs(e.aggregation.free_energy - ng.free_energy) < 1e-11);
+      for (int a = 0; a < 4; ++a)
+        CHECK(e.aggregation.q[static_cast<std::size_t>(a)] ==
+              doctest::Approx(pooled[static_cast<std::size_t>(a)].q).epsilon(1e-14));
+      // eq. 29 with the tolerance: Main wins when F_main <= F_agg + 1e-9.
+      const Space expect = e.main.free_energy <= e.aggregation.free_energy + 1e-9 ? Space::main : Space::aggregation;
+      CHECK(e.best == expect);
+      agg += e.best == Space::aggregation && eps == 0.3;
+    }
+  CHECK(agg > 0);  // both choices occur
   CHECK(agg < 3 * m->num_states());
 }
 
@@ -516,7 +523,7 @@ TEST_CASE("free energy: model changes, hand-made - the first state counts nothin
   // state with updates in phi(3)), so they tie and Main wins; states 2 and 4 have no statistics of
   // their own (pi_TS uniform, F = ln 4) but their aggregation space sees the confident (3, right),
   // so F_Agg < F_Main there; states 0, 1, 5, 6 see nothing.
-  const Space expect[7] = {Space::main, Space::main, Space::aggregation, Space::main,
+  const Space expect[7] = {Space::main,        Space::main, Space::aggregation, Space::main,
                            Space::aggregation, Space::main, Space::main};
   for (StateId s = 0; s < 7; ++s) {
     CAPTURE(s);
@@ -678,8 +685,13 @@ TEST_CASE("free energy: FreeEnergyConfig::from_params reads the keys and rejects
   CHECK(def.postprocess.nms == NmsMode::local_maximum);
   CHECK(def.postprocess.use_otsu);
 
-  const FreeEnergyConfig c = FreeEnergyConfig::from_params(
-      {{"alpha", "2.5"}, {"beta", "3"}, {"nu", "0.1"}, {"L", "3"}, {"nms-radius", "2"}, {"nms", "greedy"}, {"otsu", "false"}});
+  const FreeEnergyConfig c = FreeEnergyConfig::from_params({{"alpha", "2.5"},
+                                                            {"beta", "3"},
+                                                            {"nu", "0.1"},
+                                                            {"L", "3"},
+                                                            {"nms-radius", "2"},
+                                                            {"nms", "greedy"},
+                                                            {"otsu", "false"}});
   CHECK(c.alpha == 2.5);
   CHECK(c.beta == 3.0);
   CHECK(c.nu == 0.1);
@@ -692,10 +704,11 @@ TEST_CASE("free energy: FreeEnergyConfig::from_params reads the keys and rejects
     const char* key;
     const char* value;
   };
-  const Bad bad[] = {{"alpha", "0"},    {"alpha", "-1"},      {"alpha", "abc"}, {"alpha", "nan"}, {"alpha", "inf"},
-                     {"beta", "0"},     {"nu", "0"},          {"nu", "3"},      {"nu", "-0.1"},   {"L", "0"},
-                     {"L", "-2"},       {"nms-radius", "-1"}, {"nms-radius", "1.5"}, {"nms", "fast"}, {"otsu", "maybe"},
-                     {"tie-tolerance", "-1"}, {"alpha", ""}};
+  const Bad bad[] = {{"alpha", "0"},        {"alpha", "-1"}, {"alpha", "abc"},  {"alpha", "nan"},
+                     {"alpha", "inf"},      {"beta", "0"},   {"nu", "0"},       {"nu", "3"},
+                     {"nu", "-0.1"},        {"L", "0"},      {"L", "-2"},       {"nms-radius", "-1"},
+                     {"nms-radius", "1.5"}, {"nms", "fast"}, {"otsu", "maybe"}, {"tie-tolerance", "-1"},
+                     {"alpha", ""}};
   for (const Bad& b : bad) {
     CAPTURE(b.key);
     CAPTURE(b.value);
@@ -816,7 +829,8 @@ void check_against_naive(const FreeEnergySource& src, StateId s, double eps) {
   CHECK(std::fabs(e.aggregation.free_energy - ng.free_energy) < 1e-11);
   for (int a = 0; a < na; ++a) {
     CHECK(e.main.n[static_cast<std::size_t>(a)] == own[static_cast<std::size_t>(a)].n);
-    CHECK(e.main.pi_b[static_cast<std::size_t>(a)] == doctest::Approx(nm.pi_b[static_cast<std::size_t>(a)]).epsilon(1e-14));
+    CHECK(e.main.pi_b[static_cast<std::size_t>(a)] ==
+          doctest::Approx(nm.pi_b[static_cast<std::size_t>(a)]).epsilon(1e-14));
   }
 }
 
@@ -828,7 +842,8 @@ TEST_CASE("free energy: evaluate_free_energy from a given pi_TS (as a Monte-Carl
   main.num_actions = 3;
   main.q = {1.0, 0.0, 1.0};
   main.pi_ts = {0.5, 0.2, 0.3};
-  for (int a = 0; a < 3; ++a) main.log_pi_ts[static_cast<std::size_t>(a)] = std::log(main.pi_ts[static_cast<std::size_t>(a)]);
+  for (int a = 0; a < 3; ++a)
+    main.log_pi_ts[static_cast<std::size_t>(a)] = std::log(main.pi_ts[static_cast<std::size_t>(a)]);
   evaluate_free_energy(nullptr, 0.3, cfg, main);
   // pi_B: two greedy actions share 0.7: (0.45, 0.1, 0.45). pi* ~ pi_B pi_TS^4:
   //   (0.45 * 0.0625, 0.1 * 0.0016, 0.45 * 0.0081) = (0.028125, 0.00016, 0.003645), z = 0.03193.
@@ -850,7 +865,8 @@ TEST_CASE("free energy: evaluate_free_energy from a given pi_TS (as a Monte-Carl
   agg.num_actions = 3;
   agg.q = {0.0, 2.0, 0.0};
   agg.pi_ts = {0.1, 0.8, 0.1};
-  for (int a = 0; a < 3; ++a) agg.log_pi_ts[static_cast<std::size_t>(a)] = std::log(agg.pi_ts[static_cast<std::size_t>(a)]);
+  for (int a = 0; a < 3; ++a)
+    agg.log_pi_ts[static_cast<std::size_t>(a)] = std::log(agg.pi_ts[static_cast<std::size_t>(a)]);
   evaluate_free_energy(&main, 0.3, cfg, agg);
   std::vector<double> w(3);
   double zz = 0;

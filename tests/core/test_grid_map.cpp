@@ -150,8 +150,8 @@ TEST_CASE("grid map: every built-in room parses with its cap, name, alias and gr
     std::size_t groups;
   };
   const Expect rooms[] = {
-      {"two-rooms-v1", "two-rooms", 100, 4, 1},       {"three-rooms-v1", "three-rooms", 100, 4, 2},
-      {"four-rooms-v1", "four-rooms", 500, 4, 4},     {"transfer-rooms-v1", "transfer-rooms", 100, 5, 2},
+      {"two-rooms-v1", "two-rooms", 100, 4, 1},           {"three-rooms-v1", "three-rooms", 100, 4, 2},
+      {"four-rooms-v1", "four-rooms", 500, 4, 4},         {"transfer-rooms-v1", "transfer-rooms", 100, 5, 2},
       {"teleport-rooms-v1", "teleport-rooms", 100, 4, 2}, {"hallway-v1", "hallway", 150, 4, 1},
       {"nine-rooms-v1", "nine-rooms", 500, 4, 12},
   };
@@ -208,7 +208,8 @@ TEST_CASE("grid map: the teleport, transfer, hallway and nine-rooms specifics") 
   const GridMap hall = load_benchmark_room("hallway");
   REQUIRE(hall.bottleneck_groups().size() == 1);
   CHECK(hall.bottleneck_groups()[0].size() == 6);  // (9,8) .. (9,13)
-  for (int c = 8; c <= 13; ++c) CHECK(std::count(hall.bottleneck_groups()[0].begin(), hall.bottleneck_groups()[0].end(), id(hall, 9, c)) == 1);
+  for (int c = 8; c <= 13; ++c)
+    CHECK(std::count(hall.bottleneck_groups()[0].begin(), hall.bottleneck_groups()[0].end(), id(hall, 9, c)) == 1);
   const GridMap nine = load_benchmark_room("nine-rooms");
   CHECK(nine.rows() == 19);
   CHECK(nine.cols() == 19);
@@ -429,10 +430,10 @@ TEST_CASE("grid map: with_goal moves the goal, keeps ids, rejects walls, the sta
     }
     return std::string("no error");
   };
-  CHECK(goal_error(m, {0, 0}) == "goal");    // a wall
-  CHECK(goal_error(m, {6, 6}) == "goal");    // a wall inside the map
-  CHECK(goal_error(m, {20, 3}) == "goal");   // off the map
-  CHECK(goal_error(m, {1, 1}) == "goal");    // the start
+  CHECK(goal_error(m, {0, 0}) == "goal");   // a wall
+  CHECK(goal_error(m, {6, 6}) == "goal");   // a wall inside the map
+  CHECK(goal_error(m, {20, 3}) == "goal");  // off the map
+  CHECK(goal_error(m, {1, 1}) == "goal");   // the start
   const GridMap pocket = GridMap::parse("name pocket\n#######\n#S.#..#\n#.G####\n#######\n", "pocket.map");
   CHECK(goal_error(pocket, {1, 4}) == "goal");  // unreachable
   // A teleport source cannot be the goal (entering it always jumps on).

@@ -234,15 +234,15 @@ TEST_CASE("grid world: rewards -1 per step, +10 entering the goal, -10 and stay 
     bool terminated;
   };
   const Case cases[] = {
-      {{1, 1}, 0, {1, 1}, -10.0, false},   // up into the border
-      {{1, 1}, 2, {1, 1}, -10.0, false},   // left into the border
-      {{1, 1}, 3, {1, 2}, -1.0, false},    // an ordinary step
+      {{1, 1}, 0, {1, 1}, -10.0, false},  // up into the border
+      {{1, 1}, 2, {1, 1}, -10.0, false},  // left into the border
+      {{1, 1}, 3, {1, 2}, -1.0, false},   // an ordinary step
       {{1, 1}, 1, {2, 1}, -1.0, false},
-      {{5, 5}, 3, {5, 6}, -1.0, false},    // into the doorway
-      {{5, 6}, 0, {5, 6}, -10.0, false},   // doorway: up is the wall (4,6)
-      {{5, 6}, 3, {5, 7}, -1.0, false},    // through the doorway
-      {{4, 5}, 3, {4, 5}, -10.0, false},   // into the dividing wall
-      {{10, 10}, 3, {10, 11}, 10.0, true}, // into the goal
+      {{5, 5}, 3, {5, 6}, -1.0, false},     // into the doorway
+      {{5, 6}, 0, {5, 6}, -10.0, false},    // doorway: up is the wall (4,6)
+      {{5, 6}, 3, {5, 7}, -1.0, false},     // through the doorway
+      {{4, 5}, 3, {4, 5}, -10.0, false},    // into the dividing wall
+      {{10, 10}, 3, {10, 11}, 10.0, true},  // into the goal
       {{9, 11}, 1, {10, 11}, 10.0, true},
       {{10, 11}, 3, {10, 11}, -10.0, false},  // the goal's own moves exist (never used by the loop)
   };
@@ -339,7 +339,8 @@ TEST_CASE("grid world: transfer-rooms, action 4 at (4,4) jumps to (8,8), elsewhe
   for (const Outcome& o : slippery.outcomes(source, 4)) probs[o.next_state] += o.probability;
   CHECK(probs.size() == 5);
   CHECK(probs[target] == doctest::Approx(0.67));
-  for (Cell c : {Cell{3, 4}, Cell{5, 4}, Cell{4, 3}, Cell{4, 5}}) CHECK(probs[id(m, c.row, c.col)] == doctest::Approx(0.0825));
+  for (Cell c : {Cell{3, 4}, Cell{5, 4}, Cell{4, 3}, Cell{4, 5}})
+    CHECK(probs[id(m, c.row, c.col)] == doctest::Approx(0.0825));
   // A slip draws below4(): never the transfer. Check by replaying the stream.
   const std::uint64_t seed = 11;
   CAPTURE(seed);

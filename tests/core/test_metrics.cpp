@@ -63,7 +63,8 @@ TEST_CASE("metrics: ground truth of the built-in rooms, and which doorways lie o
     CHECK(t.on_shortest_path == std::vector<bool>{true, false});
     // A doorway only two moves longer than the shortest path is still off it: start (1,1), goal
     // (1,5), best 4; through (1,3): 2 + 2 = 4; through (2,3): 3 + 3 = 6.
-    const auto near = subgoal::test::map_from("name near\n#######\n#S...G#\n#.....#\n#######\nbottleneck 1 3\nbottleneck 2 3\n");
+    const auto near =
+        subgoal::test::map_from("name near\n#######\n#S...G#\n#.....#\n#######\nbottleneck 1 3\nbottleneck 2 3\n");
     CHECK(GroundTruth::from(GridWorld(near)).on_shortest_path == std::vector<bool>{true, false});
   }
 }

@@ -35,8 +35,13 @@ std::optional<double> naive_otsu_integer(const std::vector<long long>& v) {
     const long long t = distinct[i];
     i128 s0 = 0, s1 = 0, n0 = 0, n1 = 0;
     for (long long x : v) {
-      if (x <= t) { s0 += x; ++n0; }
-      else { s1 += x; ++n1; }
+      if (x <= t) {
+        s0 += x;
+        ++n0;
+      } else {
+        s1 += x;
+        ++n1;
+      }
     }
     const i128 a = s0 * n1 - s1 * n0;
     const i128 num = a * a, den = n0 * n1;
@@ -66,8 +71,13 @@ RealOtsu naive_otsu_real(const std::vector<double>& v) {
     const double t = distinct[i];
     long double s0 = 0, s1 = 0, n0 = 0, n1 = 0;
     for (double x : v) {
-      if (x <= t) { s0 += x; n0 += 1; }
-      else { s1 += x; n1 += 1; }
+      if (x <= t) {
+        s0 += x;
+        n0 += 1;
+      } else {
+        s1 += x;
+        n1 += 1;
+      }
     }
     const long double n = n0 + n1;
     const long double score = (n0 / n) * (n1 / n) * (s0 / n0 - s1 / n1) * (s0 / n0 - s1 / n1);
@@ -109,9 +119,8 @@ SubgoalList naive_local_max(const std::vector<double>& scores, const std::vector
 SubgoalList naive_greedy(const std::vector<double>& scores, const std::vector<Cell>& cells, int r) {
   std::vector<std::size_t> order(scores.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return scores[a] != scores[b] ? scores[a] > scores[b] : a < b;
-  });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return scores[a] != scores[b] ? scores[a] > scores[b] : a < b; });
   SubgoalList kept;
   for (std::size_t s : order) {
     if (!(scores[s] > 0)) continue;
@@ -177,10 +186,21 @@ TEST_CASE("otsu: differential test against a naive O(n^2) exact implementation o
     std::vector<long long> v(static_cast<std::size_t>(n));
     for (auto& x : v) {
       switch (kind) {
-        case 0: x = rng.below(3); break;                                    // few levels, many ties
-        case 1: x = rng.below(10) < 7 ? 0 : 1 + rng.below(40); break;       // sparse model-change map
-        case 2: { int k = 0; while (rng.uniform() < 0.6) ++k; x = k; break; }  // geometric tail
-        default: x = rng.below(2001) - 1000; break;                          // signed, wide
+        case 0:
+          x = rng.below(3);
+          break;  // few levels, many ties
+        case 1:
+          x = rng.below(10) < 7 ? 0 : 1 + rng.below(40);
+          break;  // sparse model-change map
+        case 2: {
+          int k = 0;
+          while (rng.uniform() < 0.6) ++k;
+          x = k;
+          break;
+        }  // geometric tail
+        default:
+          x = rng.below(2001) - 1000;
+          break;  // signed, wide
       }
     }
     const std::vector<double> d(v.begin(), v.end());
@@ -235,7 +255,8 @@ TEST_CASE("otsu: invariant under order, integer shifts and power-of-two scaling 
     for (auto& x : v) x = static_cast<double>(rng.below(4) == 0 ? rng.below(30) : rng.below(3));
     const auto t = otsu(v);
     std::vector<double> shuffled(v);
-    for (std::size_t i = shuffled.size(); i > 1; --i) std::swap(shuffled[i - 1], shuffled[static_cast<std::size_t>(rng.below(static_cast<int>(i)))]);
+    for (std::size_t i = shuffled.size(); i > 1; --i)
+      std::swap(shuffled[i - 1], shuffled[static_cast<std::size_t>(rng.below(static_cast<int>(i)))]);
     CHECK(otsu(shuffled) == t);
     std::vector<double> shifted(v), scaled(v), huge(v);
     for (auto& x : shifted) x += 17;

@@ -193,7 +193,11 @@ TEST_CASE("random: derive_seed gives distinct, deterministic seeds and distinct 
   double sx = 0, sy = 0, sxy = 0, sxx = 0, syy = 0;
   for (int i = 0; i < n; ++i) {
     const double u = x.uniform(), v = y.uniform();
-    sx += u; sy += v; sxy += u * v; sxx += u * u; syy += v * v;
+    sx += u;
+    sy += v;
+    sxy += u * v;
+    sxx += u * u;
+    syy += v * v;
   }
   const double corr = (sxy - sx * sy / n) / std::sqrt((sxx - sx * sx / n) * (syy - sy * sy / n));
   CHECK(std::fabs(corr) < 5.0 / std::sqrt(static_cast<double>(n)));

@@ -161,12 +161,35 @@ TEST_CASE("sarsa: configuration errors name the parameter") {
   CHECK(param_of([] { Sarsa(0, 4); }) == "num-states");
   CHECK(param_of([] { Sarsa(3, 0); }) == "num-actions");
   CHECK(param_of([] { Sarsa(3, 17); }) == "num-actions");
-  CHECK(param_of([] { SarsaConfig c; c.discount = 1.5; Sarsa(3, 4, c); }) == "discount");
-  CHECK(param_of([] { SarsaConfig c; c.discount = -0.1; c.validate(); }) == "discount");
-  CHECK(param_of([] { SarsaConfig c; c.schedule.epsilon0 = 1.2; c.validate(); }) == "epsilon");
-  CHECK(param_of([] { SarsaConfig c; c.schedule.learning_rate0 = 0.0; c.validate(); }) == "learning-rate");
-  CHECK(param_of([] { SarsaConfig c; c.schedule.epsilon_decay = -1; c.validate(); }) == "epsilon-decay");
-  CHECK(param_of([] { SarsaConfig c; c.validate(); }) == "no error");
+  CHECK(param_of([] {
+          SarsaConfig c;
+          c.discount = 1.5;
+          Sarsa(3, 4, c);
+        }) == "discount");
+  CHECK(param_of([] {
+          SarsaConfig c;
+          c.discount = -0.1;
+          c.validate();
+        }) == "discount");
+  CHECK(param_of([] {
+          SarsaConfig c;
+          c.schedule.epsilon0 = 1.2;
+          c.validate();
+        }) == "epsilon");
+  CHECK(param_of([] {
+          SarsaConfig c;
+          c.schedule.learning_rate0 = 0.0;
+          c.validate();
+        }) == "learning-rate");
+  CHECK(param_of([] {
+          SarsaConfig c;
+          c.schedule.epsilon_decay = -1;
+          c.validate();
+        }) == "epsilon-decay");
+  CHECK(param_of([] {
+          SarsaConfig c;
+          c.validate();
+        }) == "no error");
 }
 
 TEST_CASE("sarsa: epsilon_greedy, hand cases") {
@@ -368,7 +391,8 @@ TEST_CASE("episode loop: order of events at a time-limit truncation") {
 
   // begin, observers' begin, act(s0), then per step: act(s'), learn, observer; end, observers' end.
   std::vector<std::string> expect = {"begin " + std::to_string(env.map().start()),
-                                     "obs-begin " + std::to_string(env.map().start()), "act " + std::to_string(env.map().start())};
+                                     "obs-begin " + std::to_string(env.map().start()),
+                                     "act " + std::to_string(env.map().start())};
   for (int t = 0; t < max_steps; ++t) {
     expect.push_back("act " + std::to_string(obs.steps.at(static_cast<std::size_t>(t)).next_state));
     expect.push_back("learn");
@@ -467,7 +491,8 @@ TEST_CASE("episode loop: SARSA through run_episode equals a hand-written replay 
       const int dir = u < 0.33 ? static_cast<int>(ref_rng.next() >> 62) : a;
       const StepResult r = env.deterministic_step(s, dir);
       const ActionId next = r.terminated ? no_action : reference_epsilon_greedy(row(r.next_state), eps, ref_rng);
-      const double target = r.terminated ? r.reward : r.reward + 0.9 * q[static_cast<std::size_t>(r.next_state * 4 + next)];
+      const double target =
+          r.terminated ? r.reward : r.reward + 0.9 * q[static_cast<std::size_t>(r.next_state * 4 + next)];
       double& entry = q[static_cast<std::size_t>(s * 4 + a)];
       entry += 0.99 / (1.0 + 0.001 * static_cast<double>(t_global)) * (target - entry);
       ++t_global;

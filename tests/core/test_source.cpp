@@ -22,10 +22,13 @@ namespace {
 // A trivial source for registry tests: counts visits of s'.
 class VisitSource final : public SubgoalSource {
  public:
-  explicit VisitSource(const SourceContext& c) : SubgoalSource(c, {}), visits_(static_cast<std::size_t>(c.num_states()), 0.0) {}
+  explicit VisitSource(const SourceContext& c)
+      : SubgoalSource(c, {}), visits_(static_cast<std::size_t>(c.num_states()), 0.0) {}
 
  private:
-  void do_observe(const Transition& t, const QTableView&) override { visits_[static_cast<std::size_t>(t.next_state)] += 1; }
+  void do_observe(const Transition& t, const QTableView&) override {
+    visits_[static_cast<std::size_t>(t.next_state)] += 1;
+  }
   std::span<const double> do_scores() const override { return visits_; }
   void do_reset() override { std::fill(visits_.begin(), visits_.end(), 0.0); }
   std::vector<double> visits_;

@@ -259,7 +259,8 @@ TEST_CASE("thompson: dropping the intervals that cannot be the maximum changes n
       }
     }
     lo[static_cast<std::size_t>(rng.below(n))] = top_lo;  // one interval starts at max lo
-    for (int k = 0; k < n; ++k) hi[static_cast<std::size_t>(k)] = std::max(hi[static_cast<std::size_t>(k)], lo[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < n; ++k)
+      hi[static_cast<std::size_t>(k)] = std::max(hi[static_cast<std::size_t>(k)], lo[static_cast<std::size_t>(k)]);
     const double floor_all = *std::max_element(lo.begin(), lo.end());
     reduced_sets += std::count_if(hi.begin(), hi.end(), [&](double h) { return h <= floor_all; }) > 0;
     std::vector<double> reduced(lo.size()), unreduced(lo.size());
@@ -324,7 +325,7 @@ TEST_CASE("thompson: the Monte-Carlo oracle on point-mass ties and its draw coun
   std::vector<double> out(3);
   const std::vector<double> lo = {0.5, 0.5, 0.0}, hi = {0.5, 0.5, 1.0};
   thompson_monte_carlo(lo, hi, out, 100000, rng);
-  CHECK(out[0] == out[1]);  // exact ties always split evenly
+  CHECK(out[0] == out[1]);                                                 // exact ties always split evenly
   CHECK(out[0] + out[1] + out[2] == doctest::Approx(1.0).epsilon(1e-12));  // a tie counts once
   CHECK(std::fabs(out[0] - 0.25) < 5 * std::sqrt(0.25 * 0.75 / 100000));
   CHECK(std::fabs(out[2] - 0.5) < 5 * std::sqrt(0.25 / 100000));

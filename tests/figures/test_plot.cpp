@@ -66,8 +66,8 @@ struct Decoded {
 Decoded decode(const std::vector<std::uint8_t>& png) {
   Decoded d;
   int channels = 0;
-  unsigned char* data = stbi_load_from_memory(png.data(), static_cast<int>(png.size()), &d.width,
-                                              &d.height, &channels, 3);
+  unsigned char* data =
+      stbi_load_from_memory(png.data(), static_cast<int>(png.size()), &d.width, &d.height, &channels, 3);
   REQUIRE(data != nullptr);
   d.rgb.assign(data, data + static_cast<std::size_t>(d.width) * d.height * 3);
   stbi_image_free(data);
@@ -302,8 +302,7 @@ TEST_CASE("plot: text has ink inside its box and a predictable size") {
     const int w = Image::text_width("label");
     const int ink = count_color(img, black);
     CHECK(ink > 10);
-    CHECK(count_pixels(img, 5, 5, Image::text_height(), w, [](Rgb p) { return p == black; }) ==
-          ink);
+    CHECK(count_pixels(img, 5, 5, Image::text_height(), w, [](Rgb p) { return p == black; }) == ink);
   }
   SUBCASE("odd characters and clipping do not crash") {
     Image img(20, 10);
@@ -360,8 +359,7 @@ TEST_CASE("plot: encode_png round-trips through stb_image") {
 
 TEST_CASE("plot: write_png writes a decodable file, and throws subgoal::Error when it cannot") {
   namespace fs = std::filesystem;
-  const fs::path dir =
-      fs::temp_directory_path() / ("subgoal-test-plot-" + std::to_string(::getpid()));
+  const fs::path dir = fs::temp_directory_path() / ("subgoal-test-plot-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / "figure.png").string();
   Image img(9, 4, Rgb{10, 200, 30});
@@ -385,8 +383,7 @@ TEST_CASE("plot: write_png writes a decodable file, and throws subgoal::Error wh
   } catch (const subgoal::Error& e) {
     CHECK(std::string(e.what()).find(bad) != std::string::npos);
   }
-  CHECK_THROWS_AS(write_png(Image(0, 0), (fs::temp_directory_path() / "empty.png").string()),
-                  subgoal::Error);
+  CHECK_THROWS_AS(write_png(Image(0, 0), (fs::temp_directory_path() / "empty.png").string()), subgoal::Error);
 }
 
 TEST_CASE("plot: heatmap size is the grid plus margins, title and colour bar") {
@@ -402,8 +399,7 @@ TEST_CASE("plot: heatmap size is the grid plus margins, title and colour bar") {
   CHECK(l.grid_y == 8);
   CHECK_FALSE(l.colorbar);
 
-  h.title =
-      std::string("T");  // not = "T": GCC 12 warns (bogus -Wrestrict) on one-character literals
+  h.title = std::string("T");  // not = "T": GCC 12 warns (bogus -Wrestrict) on one-character literals
   l = heatmap_layout(h);
   CHECK(render_grid_heatmap(h).height() == 3 * 20 + 2 * 8 + Image::text_height(2) + 8);
   CHECK(l.grid_y == 8 + Image::text_height(2) + 8);
@@ -432,9 +428,7 @@ TEST_CASE("plot: heatmap colours walls, goal, values and overlays") {
   const int cp = l.cell_pixels;
   // A pixel near the cell's corner, clear of letters, dots and arrows.
   auto corner = [&](int r, int c) { return img.get(cell_left(l, c) + 1, cell_top(l, r) + 1); };
-  auto centre = [&](int r, int c) {
-    return img.get(cell_left(l, c) + cp / 2, cell_top(l, r) + cp / 2);
-  };
+  auto centre = [&](int r, int c) { return img.get(cell_left(l, c) + cp / 2, cell_top(l, r) + cp / 2); };
 
   CHECK(corner(0, 0) == h.style.wall);
   CHECK(corner(0, 1) == sequential_color(0.0));  // zero
@@ -446,8 +440,7 @@ TEST_CASE("plot: heatmap colours walls, goal, values and overlays") {
 
   // "G" and "S" put ink of a contrasting colour in their cells.
   auto ink_in = [&](int r, int c, Rgb background) {
-    return count_pixels(img, cell_left(l, c), cell_top(l, r), cp, cp,
-                        [&](Rgb p) { return !(p == background); });
+    return count_pixels(img, cell_left(l, c), cell_top(l, r), cp, cp, [&](Rgb p) { return !(p == background); });
   };
   CHECK(ink_in(1, 1, h.style.goal) > 5);
   CHECK(ink_in(2, 0, sequential_color(0.0)) > 5);
@@ -455,8 +448,8 @@ TEST_CASE("plot: heatmap colours walls, goal, values and overlays") {
 
   // Subgoal: a dot of the subgoal colour with a dark rim.
   CHECK(centre(1, 2) == h.style.subgoal);
-  CHECK(count_pixels(img, cell_left(l, 2), cell_top(l, 1), cp, cp,
-                     [&](Rgb p) { return p == h.style.subgoal_border; }) > 10);
+  CHECK(count_pixels(img, cell_left(l, 2), cell_top(l, 1), cp, cp, [&](Rgb p) { return p == h.style.subgoal_border; }) >
+        10);
   CHECK(corner(1, 2) == sequential_color(0.0));
 
   // Ground truth: an outline along the cell's edge, its centre untouched.
@@ -509,8 +502,7 @@ TEST_CASE("plot: heatmap survives all-zero, all-NaN, empty, mismatched and extre
     const HeatmapLayout l = heatmap_layout(h);
     const Image img = render_grid_heatmap(h);
     CHECK(l.colorbar);
-    CHECK(count_pixels(img, l.grid_x, l.grid_y, 30, 20,
-                       [](Rgb p) { return p == sequential_color(0.0); }) == 600);
+    CHECK(count_pixels(img, l.grid_x, l.grid_y, 30, 20, [](Rgb p) { return p == sequential_color(0.0); }) == 600);
   }
   SUBCASE("all NaN: white cells and no colour bar") {
     GridHeatmap h;
@@ -585,8 +577,7 @@ TEST_CASE("plot: compose_grid lays panels out with labels and title") {
   const Rgb red{220, 0, 0};
   const Rgb blue{0, 0, 220};
   const Rgb green{0, 160, 0};
-  std::vector<std::vector<Image>> panels{{Image(20, 10, red), Image(30, 15, blue)},
-                                         {Image(20, 10, green)}};
+  std::vector<std::vector<Image>> panels{{Image(20, 10, red), Image(30, 15, blue)}, {Image(20, 10, green)}};
   const Image bare = compose_grid(panels);
   // Cells of 30x15 (the largest panel), a 10 px gap, 10 px margins.
   CHECK(bare.width() == 2 * 10 + 2 * 30 + 10);
@@ -603,8 +594,7 @@ TEST_CASE("plot: compose_grid lays panels out with labels and title") {
   const Image labelled = compose_grid(panels, {"row A", "row B"}, {"one", "two"}, "Title");
   const int row_label_w = std::max(Image::text_width("row A", 2), Image::text_width("row B", 2));
   CHECK(labelled.width() == bare.width() + row_label_w + 10);
-  CHECK(labelled.height() ==
-        bare.height() + (Image::text_height(2) + 5) + (Image::text_height(2) + 10));
+  CHECK(labelled.height() == bare.height() + (Image::text_height(2) + 5) + (Image::text_height(2) + 10));
   CHECK(count_color(labelled, red) == 200);
   CHECK(count_color(labelled, blue) == 450);
   // Label ink: there is dark text left of the panels and above them.
@@ -661,8 +651,7 @@ TEST_CASE("plot: line plot draws its series inside the plot area") {
   // Series a's band: its colour at 20% over white.
   const Rgb c0 = series_color(0);
   const auto band = [&](Rgb q) {
-    return std::abs(q.r - (255 + (c0.r - 255) * 0.2)) <= 1 &&
-           std::abs(q.g - (255 + (c0.g - 255) * 0.2)) <= 1 &&
+    return std::abs(q.r - (255 + (c0.r - 255) * 0.2)) <= 1 && std::abs(q.g - (255 + (c0.g - 255) * 0.2)) <= 1 &&
            std::abs(q.b - (255 + (c0.b - 255) * 0.2)) <= 1;
   };
   CHECK(count_pixels(img, 0, 0, img.width(), img.height(), band) > 500);
@@ -725,8 +714,7 @@ TEST_CASE("plot: line plot survives empty, NaN, mismatched and extreme input") {
     s.label = "a series with a long label";
     p.series = {s};
     p.title = "title";
-    for (auto [w, h] :
-         {std::pair{1, 1}, std::pair{0, -5}, std::pair{40, 30}, std::pair{2000, 20}}) {
+    for (auto [w, h] : {std::pair{1, 1}, std::pair{0, -5}, std::pair{40, 30}, std::pair{2000, 20}}) {
       p.width = w;
       p.height = h;
       const Image img = render_line_plot(p);

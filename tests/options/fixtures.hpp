@@ -16,9 +16,7 @@
 namespace subgoal::options::testing {
 
 /// States 0 (S) 1 2 3 4 (G) in a row; actions 0 up, 1 down (walls), 2 left, 3 right.
-inline GridMap corridor_map() {
-  return GridMap::parse("name corridor\n#######\n#S...G#\n#######\n", "<corridor>");
-}
+inline GridMap corridor_map() { return GridMap::parse("name corridor\n#######\n#S...G#\n#######\n", "<corridor>"); }
 
 /// The corridor without slips: every step is deterministic.
 inline GridWorld deterministic_corridor() {

@@ -78,10 +78,10 @@ TEST_CASE("intra-option SARSA: the executing option terminates at its subgoal") 
   CHECK(l.act(1, rng) == 3);
   l.learn(step(0, 3, -1.0, 1), 3);
   // Consistent with "right" at 0: primitive 3, to-2 and east.
-  CHECK(l.q(0, 3) == doctest::Approx(0.4));    // target -1 + 0.9 Q(1,3) = 0.8 (beta = 1)
-  CHECK(l.q(0, 4) == doctest::Approx(0.675));  // target -1 + 0.9 Q(1,4) = 0.35 (beta = 0)
-  CHECK(l.q(0, 5) == doctest::Approx(-0.275)); // target -1 + 0.9 Q(1,5) = -0.55 (beta = 0)
-  CHECK(l.q(0, 2) == 0.0);                     // "left" is not consistent
+  CHECK(l.q(0, 3) == doctest::Approx(0.4));     // target -1 + 0.9 Q(1,3) = 0.8 (beta = 1)
+  CHECK(l.q(0, 4) == doctest::Approx(0.675));   // target -1 + 0.9 Q(1,4) = 0.35 (beta = 0)
+  CHECK(l.q(0, 5) == doctest::Approx(-0.275));  // target -1 + 0.9 Q(1,5) = -0.55 (beta = 0)
+  CHECK(l.q(0, 2) == 0.0);                      // "left" is not consistent
   CHECK(l.current_option() == 4);
 
   // Step 1 -> 2. act(2): to-2 terminates (beta(2) = 1); the behaviour picks 3 (Q(2,3) = 3).
@@ -105,9 +105,9 @@ TEST_CASE("intra-option SARSA: the episode terminates (no bootstrap)") {
   REQUIRE(l.act(3, rng) == 3);
   REQUIRE(l.current_option() == 5);
   l.learn(step(3, 3, 10.0, 4, true), no_action);  // into the goal: act() is not called
-  CHECK(l.q(3, 3) == doctest::Approx(5.0));  // target 10
-  CHECK(l.q(3, 5) == doctest::Approx(5.5));  // target 10
-  CHECK(l.q(3, 4) == 0.0);                   // to-2 cannot start at 3
+  CHECK(l.q(3, 3) == doctest::Approx(5.0));       // target 10
+  CHECK(l.q(3, 5) == doctest::Approx(5.5));       // target 10
+  CHECK(l.q(3, 4) == 0.0);                        // to-2 cannot start at 3
   l.end_episode();
   CHECK(l.current_option() == no_option);
   CHECK(l.episode() == 1);
@@ -159,7 +159,7 @@ TEST_CASE("intra-option Q-learning: the executing option terminates; targets use
   REQUIRE(l.current_option() == 4);
   l.act(1, rng);  // to-2 continues; Q-learning draws no counterfactual pick
   l.learn(step(0, 3, -1.0, 1), 3);
-  CHECK(l.q(0, 3) == doctest::Approx(0.4));    // -1 + 0.9 max Q(1,.) = 0.8
+  CHECK(l.q(0, 3) == doctest::Approx(0.4));  // -1 + 0.9 max Q(1,.) = 0.8
   CHECK(l.q(0, 4) == doctest::Approx(0.675));
   CHECK(l.q(0, 5) == doctest::Approx(-0.275));
   const ActionId a = l.act(2, rng);  // to-2 terminates; a random option starts at 2

@@ -84,9 +84,10 @@ TEST_CASE("options reject malformed input with ConfigError") {
   CHECK_THROWS_AS(Option::to_subgoal(5, init, 5, 4), ConfigError);
   const StateId bad[] = {7};
   CHECK_THROWS_AS(Option::to_subgoal(1, bad, 5, 4), ConfigError);
-  CHECK_THROWS_AS(Option("x", init, {0, 1, 1}, std::vector<double>(20, 0.25), 5, 4), ConfigError);  // beta size
+  CHECK_THROWS_AS(Option("x", init, {0, 1, 1}, std::vector<double>(20, 0.25), 5, 4), ConfigError);        // beta size
   CHECK_THROWS_AS(Option("x", init, {0, 1, 1, 1, 2}, std::vector<double>(20, 0.25), 5, 4), ConfigError);  // beta > 1
-  CHECK_THROWS_AS(Option("x", init, {0, 1, 1, 1, 1}, std::vector<double>(20, 0.3), 5, 4), ConfigError);  // not a distribution
+  CHECK_THROWS_AS(Option("x", init, {0, 1, 1, 1, 1}, std::vector<double>(20, 0.3), 5, 4),
+                  ConfigError);  // not a distribution
   Option o = corridor_east();
   const double row[] = {0.5, 0.6, 0.0, 0.0};
   CHECK_THROWS_AS(o.set_policy_row(1, row), ConfigError);

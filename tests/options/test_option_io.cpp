@@ -127,7 +127,8 @@ TEST_CASE("malformed option files are rejected with the field that is wrong") {
     CHECK_THROWS_AS(options_from_json(broken([](json& d) { d["options"][1]["termination"][0] = 1.5; })), ParseError);
   }
   SUBCASE("an action out of range") {
-    CHECK_THROWS_AS(options_from_json(broken([](json& d) { d["options"][0]["policy"][0]["actions"][0] = 4; })), ParseError);
+    CHECK_THROWS_AS(options_from_json(broken([](json& d) { d["options"][0]["policy"][0]["actions"][0] = 4; })),
+                    ParseError);
   }
   SUBCASE("written for another map") {
     const GridMap other = load_benchmark_room("two-rooms");

@@ -105,5 +105,6 @@ TEST_CASE("policies learned from a detection run's experience approach the plann
   CHECK(ratio > 0.9);
   // The planned policy evaluates to its own planned values.
   const auto self = option_policy_values(env, planned.options[4]);
-  for (StateId s : a.initiation_set()) CHECK(self[static_cast<std::size_t>(s)] == doctest::Approx(optimum[static_cast<std::size_t>(s)]).epsilon(1e-9));
+  for (StateId s : a.initiation_set())
+    CHECK(self[static_cast<std::size_t>(s)] == doctest::Approx(optimum[static_cast<std::size_t>(s)]).epsilon(1e-9));
 }

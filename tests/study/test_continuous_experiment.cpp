@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "subgoal/study/continuous_experiment.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/study/continuous_experiment.hpp"
 
 using namespace subgoal;
 using namespace subgoal::continuous;
@@ -173,4 +173,3 @@ TEST_CASE("checkpoints are cumulative and consistent with the events") {
   CHECK(rep.area_share.size() == 3);
   CHECK(rep.area_share[0] < rep.area_share[1]);
 }
-

@@ -156,45 +156,45 @@ TEST_CASE("bad downstream configurations name the parameter") {
 // Behaviour, measured with fixed seeds (docs/downstream-results.md reports the full runs).
 
 TEST_SUITE("slow") {
-TEST_CASE("sparse reward: ground-truth hallway options learn a four-rooms transfer task faster than primitives") {
-  SourceRegistry registry;
-  register_core_sources(registry);
-  DownstreamConfig c;
-  c.sources = {"free-energy"};
-  c.runs = 10;
-  c.episodes = 100;
-  c.detection_task = false;
-  c.transfer_goals = {Cell{8, 9}};  // next to the east hallway, two rooms from the start
-  c.world.step_reward = 0.0;        // Sutton, Precup & Singh (1999): 0 per step, +1 at the goal
-  c.world.goal_reward = 1.0;
-  c.world.wall_reward = 0.0;
-  c.learner.sarsa.discount = 0.9;
-  c.learner.sarsa.schedule = Schedule{0.1, 0.0, 0.0, 0.125, 0.0};
-  const DownstreamResult r = run_downstream(load_benchmark_room("four-rooms"), registry, c);
-  const Interval primitives = r.find(0, "primitives", LearnerKind::intra_option_sarsa)->area;
-  const Interval truth = r.find(0, "ground-truth", LearnerKind::intra_option_sarsa)->area;
-  const Interval fe = r.find(0, "free-energy", LearnerKind::intra_option_sarsa)->area;
-  MESSAGE("steps/episode: primitives ", primitives.mean, ", ground truth ", truth.mean, ", free-energy ", fe.mean);
-  CHECK(truth.hi < primitives.lo);  // the 95% intervals do not overlap
-  // Measured, not assumed: the free-energy subgoals of 50-episode runs cluster in the first rooms,
-  // and their region options pull the agent back there; they slow learning down.
-  CHECK(fe.mean > primitives.mean);
-}
-
-TEST_CASE("dense reward, default learner: ground-truth options do not speed up the corner transfer tasks") {
-  SourceRegistry registry;
-  register_core_sources(registry);
-  DownstreamConfig c;
-  c.runs = 10;
-  c.episodes = 200;
-  c.detection_task = false;
-  const DownstreamResult r = run_downstream(load_benchmark_room("four-rooms"), registry, c);
-  REQUIRE(r.tasks.size() == 2);
-  for (std::size_t task = 0; task < 2; ++task) {
-    const Interval primitives = r.find(task, "primitives", LearnerKind::intra_option_sarsa)->area;
-    const Interval truth = r.find(task, "ground-truth", LearnerKind::intra_option_sarsa)->area;
-    MESSAGE(r.tasks[task].name, ": primitives ", primitives.mean, ", ground truth ", truth.mean);
-    CHECK(truth.mean > primitives.mean);
+  TEST_CASE("sparse reward: ground-truth hallway options learn a four-rooms transfer task faster than primitives") {
+    SourceRegistry registry;
+    register_core_sources(registry);
+    DownstreamConfig c;
+    c.sources = {"free-energy"};
+    c.runs = 10;
+    c.episodes = 100;
+    c.detection_task = false;
+    c.transfer_goals = {Cell{8, 9}};  // next to the east hallway, two rooms from the start
+    c.world.step_reward = 0.0;        // Sutton, Precup & Singh (1999): 0 per step, +1 at the goal
+    c.world.goal_reward = 1.0;
+    c.world.wall_reward = 0.0;
+    c.learner.sarsa.discount = 0.9;
+    c.learner.sarsa.schedule = Schedule{0.1, 0.0, 0.0, 0.125, 0.0};
+    const DownstreamResult r = run_downstream(load_benchmark_room("four-rooms"), registry, c);
+    const Interval primitives = r.find(0, "primitives", LearnerKind::intra_option_sarsa)->area;
+    const Interval truth = r.find(0, "ground-truth", LearnerKind::intra_option_sarsa)->area;
+    const Interval fe = r.find(0, "free-energy", LearnerKind::intra_option_sarsa)->area;
+    MESSAGE("steps/episode: primitives ", primitives.mean, ", ground truth ", truth.mean, ", free-energy ", fe.mean);
+    CHECK(truth.hi < primitives.lo);  // the 95% intervals do not overlap
+    // Measured, not assumed: the free-energy subgoals of 50-episode runs cluster in the first rooms,
+    // and their region options pull the agent back there; they slow learning down.
+    CHECK(fe.mean > primitives.mean);
   }
-}
+
+  TEST_CASE("dense reward, default learner: ground-truth options do not speed up the corner transfer tasks") {
+    SourceRegistry registry;
+    register_core_sources(registry);
+    DownstreamConfig c;
+    c.runs = 10;
+    c.episodes = 200;
+    c.detection_task = false;
+    const DownstreamResult r = run_downstream(load_benchmark_room("four-rooms"), registry, c);
+    REQUIRE(r.tasks.size() == 2);
+    for (std::size_t task = 0; task < 2; ++task) {
+      const Interval primitives = r.find(task, "primitives", LearnerKind::intra_option_sarsa)->area;
+      const Interval truth = r.find(task, "ground-truth", LearnerKind::intra_option_sarsa)->area;
+      MESSAGE(r.tasks[task].name, ": primitives ", primitives.mean, ", ground truth ", truth.mean);
+      CHECK(truth.mean > primitives.mean);
+    }
+  }
 }

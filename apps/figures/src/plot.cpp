@@ -63,21 +63,16 @@ int clamp_ceil(double v, int lo, int hi) noexcept {
 
 double clamp01(double v) noexcept { return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v); }
 
-std::uint8_t to_byte(double v) noexcept {
-  return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 255.0)));
-}
+std::uint8_t to_byte(double v) noexcept { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 255.0))); }
 
 Rgb mix(Rgb a, Rgb b, double t) noexcept {
-  return {to_byte(a.r + (b.r - a.r) * t), to_byte(a.g + (b.g - a.g) * t),
-          to_byte(a.b + (b.b - a.b) * t)};
+  return {to_byte(a.r + (b.r - a.r) * t), to_byte(a.g + (b.g - a.g) * t), to_byte(a.b + (b.b - a.b) * t)};
 }
 
 /// Perceived brightness in [0, 255] (Rec. 601 weights), to pick dark or light marks on a cell.
 double luminance(Rgb c) noexcept { return 0.299 * c.r + 0.587 * c.g + 0.114 * c.b; }
 
-Rgb contrasting(Rgb background) noexcept {
-  return luminance(background) > 140.0 ? Rgb{25, 25, 25} : white;
-}
+Rgb contrasting(Rgb background) noexcept { return luminance(background) > 140.0 ? Rgb{25, 25, 25} : white; }
 
 bool finite(double v) noexcept { return std::isfinite(v); }
 
@@ -101,8 +96,7 @@ int glyph_quads(char c, std::array<Quad, 32>& out) noexcept {
   // 64 bytes per quad (4 vertices of x, y, z, rgba); no glyph has more than 16 quads.
   std::array<char, 64 * 32> buffer{};
   char text[2] = {printable(c), '\0'};
-  const int n = stb_easy_font_print(0.0f, 0.0f, text, nullptr, buffer.data(),
-                                    static_cast<int>(buffer.size()));
+  const int n = stb_easy_font_print(0.0f, 0.0f, text, nullptr, buffer.data(), static_cast<int>(buffer.size()));
   const int count = std::clamp(n, 0, static_cast<int>(out.size()));
   for (int q = 0; q < count; ++q) {
     float a[2];
@@ -116,9 +110,7 @@ int glyph_quads(char c, std::array<Quad, 32>& out) noexcept {
   return count;
 }
 
-int glyph_advance(char c) noexcept {
-  return stb_easy_font_charinfo[printable(c) - 32].advance & 15;
-}
+int glyph_advance(char c) noexcept { return stb_easy_font_charinfo[printable(c) - 32].advance & 15; }
 
 /// Calls f(quad) for every quad of `text` in font units, lines stacked `font_line_pitch` apart.
 template <class F>
@@ -168,8 +160,7 @@ int text_width_units(const std::string& text) noexcept {
 int clamp_scale(int scale) noexcept { return std::clamp(scale, 1, 16); }
 
 /// Figure titles: the text struck twice, one pixel apart, which reads as bold at scale >= 2.
-void draw_bold_text(Image& img, int x, int y, const std::string& text, Rgb color,
-                    int scale) noexcept {
+void draw_bold_text(Image& img, int x, int y, const std::string& text, Rgb color, int scale) noexcept {
   img.draw_text(x, y, text, color, scale);
   if (scale >= 2) img.draw_text(x + 1, y, text, color, scale);
 }
@@ -229,8 +220,7 @@ void stroke_segment(int width, int height, double x0, double y0, double x1, doub
 }
 
 /// Fills the triangle abc, anti-aliased by 4x4 supersampling (arrow heads are a few pixels big).
-void fill_triangle(Image& img, double ax, double ay, double bx, double by, double cx, double cy,
-                   Rgb color) noexcept {
+void fill_triangle(Image& img, double ax, double ay, double bx, double by, double cx, double cy, Rgb color) noexcept {
   if (!(finite(ax) && finite(ay) && finite(bx) && finite(by) && finite(cx) && finite(cy))) return;
   const int x0 = clamp_floor(std::min({ax, bx, cx}), 0, img.width());
   const int x1 = clamp_ceil(std::max({ax, bx, cx}), 0, img.width());
@@ -249,8 +239,7 @@ void fill_triangle(Image& img, double ax, double ay, double bx, double by, doubl
     for (int x = x0; x < x1; ++x) {
       int hits = 0;
       for (int sy = 0; sy < 4; ++sy)
-        for (int sx = 0; sx < 4; ++sx)
-          hits += inside(x + (sx + 0.5) / 4.0, y + (sy + 0.5) / 4.0) ? 1 : 0;
+        for (int sx = 0; sx < 4; ++sx) hits += inside(x + (sx + 0.5) / 4.0, y + (sy + 0.5) / 4.0) ? 1 : 0;
       if (hits > 0) img.blend(x, y, color, hits / 16.0);
     }
 }
@@ -437,11 +426,10 @@ Rgb series_color(int index) {
 // =============================================================================================
 // Image
 
-Image::Image(int width, int height, Rgb background)
-    : width_(std::max(width, 0)), height_(std::max(height, 0)) {
+Image::Image(int width, int height, Rgb background) : width_(std::max(width, 0)), height_(std::max(height, 0)) {
   if (width_ > max_side || height_ > max_side)
-    throw Error("plot::Image: size " + std::to_string(width) + "x" + std::to_string(height) +
-                " exceeds the limit of " + std::to_string(max_side) + " pixels per side");
+    throw Error("plot::Image: size " + std::to_string(width) + "x" + std::to_string(height) + " exceeds the limit of " +
+                std::to_string(max_side) + " pixels per side");
   pixels_.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) * 3);
   for (std::size_t i = 0; i < pixels_.size(); i += 3) {
     pixels_[i] = background.r;
@@ -460,8 +448,8 @@ void Image::set(int x, int y, Rgb color) noexcept {
 
 Rgb Image::get(int x, int y) const {
   if (x < 0 || y < 0 || x >= width_ || y >= height_)
-    throw std::out_of_range("plot::Image::get: (" + std::to_string(x) + ", " + std::to_string(y) +
-                            ") outside " + std::to_string(width_) + "x" + std::to_string(height_));
+    throw std::out_of_range("plot::Image::get: (" + std::to_string(x) + ", " + std::to_string(y) + ") outside " +
+                            std::to_string(width_) + "x" + std::to_string(height_));
   const std::size_t i = (static_cast<std::size_t>(y) * width_ + x) * 3;
   return {pixels_[i], pixels_[i + 1], pixels_[i + 2]};
 }
@@ -504,19 +492,16 @@ void Image::draw_rect(int x, int y, int w, int h, Rgb color, int thickness) noex
   }
   fill_rect(x, y, w, t, color);
   fill_rect(x,
-            static_cast<int>(std::clamp<long long>(static_cast<long long>(y) + h - t,
-                                                   std::numeric_limits<int>::min(),
+            static_cast<int>(std::clamp<long long>(static_cast<long long>(y) + h - t, std::numeric_limits<int>::min(),
                                                    std::numeric_limits<int>::max())),
             w, t, color);
   fill_rect(x, y + t, t, h - 2 * t, color);
-  fill_rect(static_cast<int>(std::clamp<long long>(static_cast<long long>(x) + w - t,
-                                                   std::numeric_limits<int>::min(),
+  fill_rect(static_cast<int>(std::clamp<long long>(static_cast<long long>(x) + w - t, std::numeric_limits<int>::min(),
                                                    std::numeric_limits<int>::max())),
             y + t, t, h - 2 * t, color);
 }
 
-void Image::draw_line(double x0, double y0, double x1, double y1, Rgb color,
-                      int thickness) noexcept {
+void Image::draw_line(double x0, double y0, double x1, double y1, Rgb color, int thickness) noexcept {
   stroke_segment(width_, height_, x0, y0, x1, y1, std::max(thickness, 1) / 2.0,
                  [&](int x, int y, double coverage) { blend(x, y, color, coverage); });
 }
@@ -566,8 +551,7 @@ void Image::fill_circle(double cx, double cy, double radius, Rgb color) noexcept
     }
 }
 
-void Image::draw_arrow(double x0, double y0, double x1, double y1, Rgb color,
-                       int thickness) noexcept {
+void Image::draw_arrow(double x0, double y0, double x1, double y1, Rgb color, int thickness) noexcept {
   if (!(finite(x0) && finite(y0) && finite(x1) && finite(y1))) return;
   const double dx = x1 - x0;
   const double dy = y1 - y0;
@@ -582,8 +566,8 @@ void Image::draw_arrow(double x0, double y0, double x1, double y1, Rgb color,
   draw_line(x0, y0, x1 - ux * head * 0.7, y1 - uy * head * 0.7, color, t);
   const double bx = x1 - ux * head;
   const double by = y1 - uy * head;
-  fill_triangle(*this, x1, y1, bx - uy * half_width, by + ux * half_width, bx + uy * half_width,
-                by - ux * half_width, color);
+  fill_triangle(*this, x1, y1, bx - uy * half_width, by + ux * half_width, bx + uy * half_width, by - ux * half_width,
+                color);
 }
 
 void Image::draw_text(int x, int y, const std::string& text, Rgb color, int scale) noexcept {
@@ -593,8 +577,7 @@ void Image::draw_text(int x, int y, const std::string& text, Rgb color, int scal
   });
 }
 
-void Image::draw_text_vertical(int x, int y, const std::string& text, Rgb color,
-                               int scale) noexcept {
+void Image::draw_text_vertical(int x, int y, const std::string& text, Rgb color, int scale) noexcept {
   const int s = clamp_scale(scale);
   // Rotating by 90 degrees counter-clockwise maps text point (u, v) to (x + v, y + W - u).
   const int w = text_width_units(text) * s;
@@ -621,17 +604,14 @@ void Image::blit(const Image& other, int x, int y) noexcept {
     return;
   }
   const int x0 = std::max(x, 0);
-  const int x1 =
-      static_cast<int>(std::min<long long>(static_cast<long long>(x) + other.width_, width_));
+  const int x1 = static_cast<int>(std::min<long long>(static_cast<long long>(x) + other.width_, width_));
   if (x1 <= x0) return;
   const int y0 = std::max(y, 0);
-  const int y1 =
-      static_cast<int>(std::min<long long>(static_cast<long long>(y) + other.height_, height_));
+  const int y1 = static_cast<int>(std::min<long long>(static_cast<long long>(y) + other.height_, height_));
   for (int yy = y0; yy < y1; ++yy) {
     const std::size_t src = ((static_cast<std::size_t>(yy - y)) * other.width_ + (x0 - x)) * 3;
     const std::size_t dst = (static_cast<std::size_t>(yy) * width_ + x0) * 3;
-    std::memcpy(pixels_.data() + dst, other.pixels_.data() + src,
-                static_cast<std::size_t>(x1 - x0) * 3);
+    std::memcpy(pixels_.data() + dst, other.pixels_.data() + src, static_cast<std::size_t>(x1 - x0) * 3);
   }
 }
 
@@ -657,8 +637,8 @@ std::vector<std::uint8_t> encode_png(const Image& image) {
       out->failed = true;
     }
   };
-  const int ok = stbi_write_png_to_func(append, &sink, image.width(), image.height(), 3,
-                                        image.pixels().data(), image.width() * 3);
+  const int ok =
+      stbi_write_png_to_func(append, &sink, image.width(), image.height(), 3, image.pixels().data(), image.width() * 3);
   if (ok == 0 || sink.failed || sink.bytes.empty())
     throw Error("encode_png: PNG encoding of a " + std::to_string(image.width()) + "x" +
                 std::to_string(image.height()) + " image failed");
@@ -698,30 +678,22 @@ int title_scale_for(int cell_pixels) noexcept { return cell_pixels >= 16 ? 2 : 1
 struct CellGrid {
   int rows = 0;
   int cols = 0;
-  std::size_t count() const noexcept {
-    return static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
-  }
-  bool contains(Cell c) const noexcept {
-    return c.row >= 0 && c.col >= 0 && c.row < rows && c.col < cols;
-  }
+  std::size_t count() const noexcept { return static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols); }
+  bool contains(Cell c) const noexcept { return c.row >= 0 && c.col >= 0 && c.row < rows && c.col < cols; }
   std::size_t index(Cell c) const noexcept {
-    return static_cast<std::size_t>(c.row) * static_cast<std::size_t>(cols) +
-           static_cast<std::size_t>(c.col);
+    return static_cast<std::size_t>(c.row) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(c.col);
   }
 };
 
 CellGrid grid_of(const GridHeatmap& spec) {
   const CellGrid g{std::max(spec.rows, 0), std::max(spec.cols, 0)};
   if (g.rows > Image::max_side / 2 || g.cols > Image::max_side / 2)
-    throw Error("render_grid_heatmap: grid " + std::to_string(spec.rows) + "x" +
-                std::to_string(spec.cols) + " is too large to draw (at most " +
-                std::to_string(Image::max_side / 2) + " cells per side)");
+    throw Error("render_grid_heatmap: grid " + std::to_string(spec.rows) + "x" + std::to_string(spec.cols) +
+                " is too large to draw (at most " + std::to_string(Image::max_side / 2) + " cells per side)");
   return g;
 }
 
-bool is_wall(const GridHeatmap& spec, std::size_t i) noexcept {
-  return i < spec.wall.size() && spec.wall[i];
-}
+bool is_wall(const GridHeatmap& spec, std::size_t i) noexcept { return i < spec.wall.size() && spec.wall[i]; }
 
 double value_at(const GridHeatmap& spec, std::size_t i) noexcept {
   return i < spec.value.size() ? spec.value[i] : std::numeric_limits<double>::quiet_NaN();
@@ -762,8 +734,7 @@ HeatmapLayout heatmap_layout(const GridHeatmap& spec) {
   int content_h = grid_h;
   int label_w = 0;
   if (l.colorbar) {
-    label_w = std::max(Image::text_width(format_short(range.lo)),
-                       Image::text_width(format_short(range.hi)));
+    label_w = std::max(Image::text_width(format_short(range.lo)), Image::text_width(format_short(range.hi)));
     l.bar_width = bar_thickness;
     l.bar_height = std::max(grid_h, 2 * Image::text_height() + 8);
     content_w = grid_w + bar_gap + bar_thickness + bar_label_gap + label_w;
@@ -814,8 +785,7 @@ Image render_grid_heatmap(const GridHeatmap& spec) {
     if (g.contains(h) && !is_wall(spec, g.index(h)))
       fill[g.index(h)] = mix(fill[g.index(h)], style.highlight, clamp01(style.highlight_alpha));
   for (int r = 0; r < g.rows; ++r)
-    for (int c = 0; c < g.cols; ++c)
-      img.fill_rect(cell_x(c), cell_y(r), cp, cp, fill[g.index({r, c})]);
+    for (int c = 0; c < g.cols; ++c) img.fill_rect(cell_x(c), cell_y(r), cp, cp, fill[g.index({r, c})]);
 
   // Policy arrows, in a colour that stands out from the cell beneath. Cells showing "S", "G" or
   // a subgoal dot keep those marks instead.
@@ -838,8 +808,7 @@ Image render_grid_heatmap(const GridHeatmap& spec) {
         static constexpr int ax[] = {0, 0, -1, 1};
         static constexpr int ay[] = {-1, 1, 0, 0};
         if (a >= 0 && a <= 3)
-          img.draw_arrow(x - ax[a] * reach, y - ay[a] * reach, x + ax[a] * reach, y + ay[a] * reach,
-                         ink, thickness);
+          img.draw_arrow(x - ax[a] * reach, y - ay[a] * reach, x + ax[a] * reach, y + ay[a] * reach, ink, thickness);
         else if (a == 4)
           img.fill_circle(x, y, std::max(1.0, cp * 0.1), ink);
       }
@@ -852,8 +821,7 @@ Image render_grid_heatmap(const GridHeatmap& spec) {
     const Rgb ink = contrasting(fill[g.index(at)]);
     const int w = Image::text_width(text, letter_scale);
     img.draw_text(static_cast<int>(std::lround(centre_x(at.col) - w / 2.0)),
-                  static_cast<int>(std::lround(centre_y(at.row) - 3.5 * letter_scale)), text, ink,
-                  letter_scale);
+                  static_cast<int>(std::lround(centre_y(at.row) - 3.5 * letter_scale)), text, ink, letter_scale);
   };
   if (spec.start) letter(*spec.start, "S");
   if (spec.goal) letter(*spec.goal, "G");
@@ -862,8 +830,7 @@ Image render_grid_heatmap(const GridHeatmap& spec) {
   // neighbouring outlines are not painted over.
   const int outline = cp >= 6 ? std::max(2, cp / 8) : 1;
   for (const Cell& c : spec.ground_truth)
-    if (g.contains(c))
-      img.draw_rect(cell_x(c.col), cell_y(c.row), cp, cp, style.ground_truth, outline);
+    if (g.contains(c)) img.draw_rect(cell_x(c.col), cell_y(c.row), cp, cp, style.ground_truth, outline);
 
   // Detected subgoals: a filled dot with a dark rim, on top of everything else in the cell.
   for (const Cell& c : spec.subgoals) {
@@ -881,8 +848,8 @@ Image render_grid_heatmap(const GridHeatmap& spec) {
     const int ts = title_scale_for(cp);
     const int w = Image::text_width(spec.title, ts);
     const int grid_centre = l.grid_x + g.cols * cp / 2;
-    const int x = std::clamp(grid_centre - w / 2, heatmap_margin,
-                             std::max(heatmap_margin, l.width - heatmap_margin - w));
+    const int x =
+        std::clamp(grid_centre - w / 2, heatmap_margin, std::max(heatmap_margin, l.width - heatmap_margin - w));
     img.draw_text(x, heatmap_margin, spec.title, text_color, ts);
   }
 
@@ -912,15 +879,14 @@ constexpr int compose_title_scale = 2;
 
 int checked_side(long long v, const char* what) {
   if (v > Image::max_side)
-    throw Error(std::string("compose_grid: the figure's ") + what + " (" + std::to_string(v) +
-                " px) exceeds " + std::to_string(Image::max_side) + " px");
+    throw Error(std::string("compose_grid: the figure's ") + what + " (" + std::to_string(v) + " px) exceeds " +
+                std::to_string(Image::max_side) + " px");
   return static_cast<int>(std::max(v, 0LL));
 }
 
 }  // namespace
 
-Image compose_grid(const std::vector<std::vector<Image>>& panels,
-                   const std::vector<std::string>& row_labels,
+Image compose_grid(const std::vector<std::vector<Image>>& panels, const std::vector<std::string>& row_labels,
                    const std::vector<std::string>& column_labels, const std::string& title) {
   const std::size_t rows = panels.size();
   std::size_t cols = 0;
@@ -951,8 +917,7 @@ Image compose_grid(const std::vector<std::vector<Image>>& panels,
   const long long title_w = Image::text_width(title, compose_title_scale);
   const long long inner_w = std::max(row_label_w + grid_w, title_w);
   const int width = checked_side(2LL * compose_margin + inner_w, "width");
-  const int height =
-      checked_side(2LL * compose_margin + title_h + column_label_h + grid_h, "height");
+  const int height = checked_side(2LL * compose_margin + title_h + column_label_h + grid_h, "height");
   Image img(width, height, white);
 
   const int grid_x = compose_margin + row_label_w;
@@ -961,22 +926,19 @@ Image compose_grid(const std::vector<std::vector<Image>>& panels,
     const int centre = static_cast<int>(grid_x + grid_w / 2);
     const int w = static_cast<int>(title_w);
     draw_bold_text(img,
-                   std::clamp(centre - w / 2, compose_margin,
-                              std::max(compose_margin, width - compose_margin - w)),
+                   std::clamp(centre - w / 2, compose_margin, std::max(compose_margin, width - compose_margin - w)),
                    compose_margin, title, text_color, compose_title_scale);
   }
   for (std::size_t c = 0; c < std::min(cols, column_labels.size()); ++c) {
     const int left = grid_x + static_cast<int>(c) * (cell_w + compose_gap);
     const int w = Image::text_width(column_labels[c], ls);
-    img.draw_text(left + (cell_w - w) / 2, compose_margin + title_h, column_labels[c], text_color,
-                  ls);
+    img.draw_text(left + (cell_w - w) / 2, compose_margin + title_h, column_labels[c], text_color, ls);
   }
   for (std::size_t r = 0; r < rows; ++r) {
     const int top = grid_y + static_cast<int>(r) * (cell_h + compose_gap);
     if (r < row_labels.size()) {
       const int w = Image::text_width(row_labels[r], ls);
-      img.draw_text(grid_x - compose_gap - w, top + (cell_h - 7 * ls) / 2, row_labels[r],
-                    text_color, ls);
+      img.draw_text(grid_x - compose_gap - w, top + (cell_h - 7 * ls) / 2, row_labels[r], text_color, ls);
     }
     for (std::size_t c = 0; c < panels[r].size(); ++c) {
       const Image& p = panels[r][c];
@@ -1010,8 +972,7 @@ double axis_y(double v, bool log_y) noexcept {
 
 double axis_x(const Series& s, std::size_t i) noexcept {
   const double v = s.x.empty() ? static_cast<double>(i) : s.x[i];
-  return finite(v) ? std::clamp(v, -axis_limit, axis_limit)
-                   : std::numeric_limits<double>::quiet_NaN();
+  return finite(v) ? std::clamp(v, -axis_limit, axis_limit) : std::numeric_limits<double>::quiet_NaN();
 }
 
 std::size_t point_count(const Series& s) noexcept {
@@ -1065,16 +1026,13 @@ Image render_line_plot(const LinePlot& spec) {
   const Range x_axis = padded(xr, false);
   const Range y_axis = padded(yr, spec.log_y);
   const Ticks x_ticks = nice_ticks(x_axis.lo, x_axis.hi);
-  const Ticks y_ticks =
-      spec.log_y ? log_ticks(y_axis.lo, y_axis.hi) : nice_ticks(y_axis.lo, y_axis.hi);
+  const Ticks y_ticks = spec.log_y ? log_ticks(y_axis.lo, y_axis.hi) : nice_ticks(y_axis.lo, y_axis.hi);
 
   // Layout, outside in: margins, title, y label, tick labels, then the plot area.
   const int th = Image::text_height(s);
   int y_tick_w = 0;
-  for (const std::string& label : y_ticks.labels)
-    y_tick_w = std::max(y_tick_w, Image::text_width(label, s));
-  const int last_x_label_w =
-      x_ticks.labels.empty() ? 0 : Image::text_width(x_ticks.labels.back(), s);
+  for (const std::string& label : y_ticks.labels) y_tick_w = std::max(y_tick_w, Image::text_width(label, s));
+  const int last_x_label_w = x_ticks.labels.empty() ? 0 : Image::text_width(x_ticks.labels.back(), s);
   const int title_h = spec.title.empty() ? 0 : Image::text_height(ts) + 8;
   const int y_label_w = spec.y_label.empty() ? 0 : th + 8;
   const int left = plot_margin + y_label_w + y_tick_w + tick_length + 4;
@@ -1099,8 +1057,7 @@ Image render_line_plot(const LinePlot& spec) {
     for (std::size_t i = 0; i + 1 < lows[k].size(); ++i) {
       const Point a_lo = lows[k][i], b_lo = lows[k][i + 1];
       const Point a_hi = highs[k][i], b_hi = highs[k][i + 1];
-      if (!(finite(a_lo.x) && finite(b_lo.x) && finite(a_lo.y) && finite(b_lo.y) &&
-            finite(a_hi.y) && finite(b_hi.y)))
+      if (!(finite(a_lo.x) && finite(b_lo.x) && finite(a_lo.y) && finite(b_lo.y) && finite(a_hi.y) && finite(b_hi.y)))
         continue;
       double x0 = px(a_lo.x);
       double x1 = px(b_lo.x);
@@ -1148,15 +1105,12 @@ Image render_line_plot(const LinePlot& spec) {
     const int y = top + clamp_floor(py(y_ticks.at[i]), -1, ph);
     img.fill_rect(left - 1 - tick_length, y, tick_length, 1, frame_color);
     const int w = Image::text_width(y_ticks.labels[i], s);
-    img.draw_text(left - 1 - tick_length - 3 - w, y - (7 * s) / 2, y_ticks.labels[i], text_color,
-                  s);
+    img.draw_text(left - 1 - tick_length - 3 - w, y - (7 * s) / 2, y_ticks.labels[i], text_color, s);
   }
 
   if (!spec.title.empty()) {
     const int w = Image::text_width(spec.title, ts);
-    draw_bold_text(img,
-                   std::clamp(left + (pw - w) / 2, plot_margin,
-                              std::max(plot_margin, width - plot_margin - w)),
+    draw_bold_text(img, std::clamp(left + (pw - w) / 2, plot_margin, std::max(plot_margin, width - plot_margin - w)),
                    plot_margin, spec.title, text_color, ts);
   }
   if (!spec.x_label.empty()) {
@@ -1195,8 +1149,7 @@ Image render_line_plot(const LinePlot& spec) {
         for (const Point& p : pts) {
           if (!(finite(p.x) && finite(p.y))) continue;
           const double x = px(p.x), y = py(p.y);
-          if (x >= corners[c][0] && x <= corners[c][0] + box_w && y >= corners[c][1] &&
-              y <= corners[c][1] + box_h)
+          if (x >= corners[c][0] && x <= corners[c][0] + box_w && y >= corners[c][1] && y <= corners[c][1] + box_h)
             ++hits;
         }
       if (hits < best_hits) {

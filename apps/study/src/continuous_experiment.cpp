@@ -8,7 +8,6 @@
 #include <sstream>
 #include <string>
 
-
 #include "subgoal/error.hpp"
 #include "subgoal/study/parallel.hpp"
 
@@ -38,8 +37,7 @@ std::vector<std::vector<Cell>> doorway_bin_groups(const RoomsGeometry& g, const 
   return groups;
 }
 
-std::vector<double> bin_events(const std::vector<ModelChangeEvent>& events, int before_episode,
-                               const BinGrid& bins) {
+std::vector<double> bin_events(const std::vector<ModelChangeEvent>& events, int before_episode, const BinGrid& bins) {
   std::vector<double> binned(static_cast<std::size_t>(bins.size()), 0.0);
   for (const ModelChangeEvent& e : events)
     if (e.episode < before_episode) binned[static_cast<std::size_t>(bins.index(bins.cell_of(e.position)))] += 1.0;
@@ -47,8 +45,7 @@ std::vector<double> bin_events(const std::vector<ModelChangeEvent>& events, int 
 }
 
 template <class Items, class Position>
-double share_within(const RoomsGeometry& g, const Items& items, int before_episode, double radius,
-                    Position position) {
+double share_within(const RoomsGeometry& g, const Items& items, int before_episode, double radius, Position position) {
   long long total = 0;
   long long within = 0;
   for (const auto& item : items) {
@@ -101,8 +98,8 @@ void ContinuousExperimentConfig::validate() const {
   if (checkpoints.empty()) throw ConfigError("checkpoints", "at least one checkpoint episode is required");
   for (std::size_t i = 0; i < checkpoints.size(); ++i) {
     if (checkpoints[i] < 1 || checkpoints[i] > episodes)
-      throw ConfigError("checkpoints", "each checkpoint must be in [1, episodes] = [1, " +
-                                           std::to_string(episodes) + "], got " + std::to_string(checkpoints[i]));
+      throw ConfigError("checkpoints", "each checkpoint must be in [1, episodes] = [1, " + std::to_string(episodes) +
+                                           "], got " + std::to_string(checkpoints[i]));
     if (i > 0 && checkpoints[i] <= checkpoints[i - 1])
       throw ConfigError("checkpoints", "checkpoints must be strictly increasing");
   }
@@ -146,8 +143,7 @@ std::vector<bool> free_bin_mask(const RoomsGeometry& g, const BinGrid& bins) {
   return mask;
 }
 
-std::pair<std::vector<Cell>, std::optional<double>> detect_regions(std::span<const double> binned,
-                                                                   const BinGrid& bins,
+std::pair<std::vector<Cell>, std::optional<double>> detect_regions(std::span<const double> binned, const BinGrid& bins,
                                                                    const std::vector<bool>& free_bins,
                                                                    const PostprocessConfig& config) {
   std::vector<double> scores;
@@ -206,8 +202,8 @@ ContinuousRunResult run_continuous_once(const ContinuousExperimentConfig& config
         c.radius = radius;
         c.mass_share = share_within(config.geometry, events, e + 1, radius,
                                     [](const ModelChangeEvent& ev) { return ev.position; });
-        c.visit_share = share_within(config.geometry, detector.visits(), e + 1, radius,
-                                     [](const Visit& v) { return v.position; });
+        c.visit_share =
+            share_within(config.geometry, detector.visits(), e + 1, radius, [](const Visit& v) { return v.position; });
         cp.concentration.push_back(c);
       }
       result.checkpoints.push_back(std::move(cp));
@@ -236,9 +232,8 @@ ContinuousReport run_continuous_experiment(const ContinuousExperimentConfig& con
   report.runs.resize(static_cast<std::size_t>(config.runs));
   study::ProgressReporter reporter(static_cast<long long>(config.runs) * config.episodes, progress);
   const std::function<void()> tick = [&] { reporter.add(1); };
-  study::for_each_run(static_cast<std::size_t>(config.runs), config.threads, [&](std::size_t r) {
-    report.runs[r] = run_continuous_once(config, static_cast<int>(r), tick);
-  });
+  study::for_each_run(static_cast<std::size_t>(config.runs), config.threads,
+                      [&](std::size_t r) { report.runs[r] = run_continuous_once(config, static_cast<int>(r), tick); });
 
   // Aggregates, in run order (independent of the schedule).
   const GroundTruth truth = doorway_truth(report.doorway_bins);

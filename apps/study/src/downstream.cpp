@@ -51,7 +51,8 @@ void DownstreamConfig::validate() const {
   if (!(near_optimal_tolerance > 0.0 && near_optimal_tolerance <= 10.0))
     throw ConfigError("near-optimal-tolerance", fmt::format("{} is outside (0, 10]", near_optimal_tolerance));
   if (near_optimal_window < 1 || near_optimal_window > episodes)
-    throw ConfigError("near-optimal-window", fmt::format("{} is outside [1, {}] (the episode count)", near_optimal_window, episodes));
+    throw ConfigError("near-optimal-window",
+                      fmt::format("{} is outside [1, {}] (the episode count)", near_optimal_window, episodes));
   study::validate_threads(threads);
   if (!include_primitives && !include_oracle && sources.empty())
     throw ConfigError("source", "nothing to compare: no source, no primitives, no oracle");
@@ -108,8 +109,10 @@ double optimal_expected_steps(const GridWorld& env) {
     if (change < 1e-10) break;
   }
   std::vector<StateId> starts;
-  if (env.config().start == StartMode::random_corner && !env.corner_starts().empty()) starts = env.corner_starts();
-  else starts = {env.map().start()};
+  if (env.config().start == StartMode::random_corner && !env.corner_starts().empty())
+    starts = env.corner_starts();
+  else
+    starts = {env.map().start()};
   double total = 0.0;
   for (StateId s : starts) {
     if (!std::isfinite(steps[static_cast<std::size_t>(s)]))
@@ -139,7 +142,10 @@ std::vector<Cell> default_transfer_goals(const GridMap& map, int count) {
       if (excluded[static_cast<std::size_t>(s)]) continue;
       const Cell c = map.cell(s);
       const int d = std::abs(c.row - anchors[i].row) + std::abs(c.col - anchors[i].col);
-      if (d < best_distance) { best_distance = d; best = s; }
+      if (d < best_distance) {
+        best_distance = d;
+        best = s;
+      }
     }
     if (best < 0) break;
     excluded[static_cast<std::size_t>(best)] = 1;
@@ -277,8 +283,10 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
         }
         set = build_options(subgoals, data.experience->counts(), env.map().goal(), na, config.build).options;
         // Learned policies go on learning online from the values they were learned with.
-        if (config.policy == PolicyMode::learned) values = learn_option_policies(set, data.experience->transitions(), config.learner.option_policy);
-        else plan_option_policies(env, set, config.learner.option_policy);
+        if (config.policy == PolicyMode::learned)
+          values = learn_option_policies(set, data.experience->transitions(), config.learner.option_policy);
+        else
+          plan_option_policies(env, set, config.learner.option_policy);
       }
       out.options_built[static_cast<std::size_t>(job.run)] = set.num_extended();
       OptionLearnerConfig learner_config = config.learner;

@@ -9,8 +9,7 @@
 namespace subgoal::continuous {
 
 void ContinuousRoomsConfig::validate() const {
-  if (!(slip >= 0.0 && slip <= 1.0))
-    throw ConfigError("slip", "must be in [0, 1], got " + std::to_string(slip));
+  if (!(slip >= 0.0 && slip <= 1.0)) throw ConfigError("slip", "must be in [0, 1], got " + std::to_string(slip));
   if (!(std::isfinite(step_length) && step_length > 0.0))
     throw ConfigError("step_length", "must be a finite number > 0, got " + std::to_string(step_length));
   if (!std::isfinite(step_reward)) throw ConfigError("step_reward", "must be finite");

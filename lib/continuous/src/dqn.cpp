@@ -62,8 +62,11 @@ const DqnConfig& validated(const DqnConfig& c) {
 }  // namespace
 
 Dqn::Dqn(const RoomsGeometry& geometry, DqnConfig config, std::uint64_t seed)
-    : config_(validated(config)), width_(geometry.width), height_(geometry.height),
-      rates_(config_.dropout_rates()), train_rng_(derive_seed(seed, 1)),
+    : config_(validated(config)),
+      width_(geometry.width),
+      height_(geometry.height),
+      rates_(config_.dropout_rates()),
+      train_rng_(derive_seed(seed, 1)),
       buffer_(config_.replay_capacity, geometry.width, geometry.height, config_.index_cell_size) {
   if (!(width_ > 0 && height_ > 0)) throw ConfigError("geometry.width", "arena sizes must be > 0");
   Rng init(derive_seed(seed, 0));
@@ -157,8 +160,7 @@ double Dqn::train_on(std::span<const int> slots) {
   for (Eigen::Index i = 0; i < batch; ++i) {
     const StoredTransition& t = buffer_[slots[static_cast<std::size_t>(i)]];
     // y = R at a termination; R + gamma^m max_a' Q_target(s', a') otherwise (truncations bootstrap).
-    const double y =
-        t.terminated ? t.reward : t.reward + std::pow(gamma, t.steps) * q_next.col(i).maxCoeff();
+    const double y = t.terminated ? t.reward : t.reward + std::pow(gamma, t.steps) * q_next.col(i).maxCoeff();
     const double d = q(t.action, i) - y;
     double g = d;
     if (config_.loss == LossKind::huber && std::abs(d) > delta_max) {

@@ -12,9 +12,7 @@ namespace subgoal::continuous {
 
 namespace {
 
-double cross(Vec2 o, Vec2 a, Vec2 b) noexcept {
-  return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-}
+double cross(Vec2 o, Vec2 a, Vec2 b) noexcept { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
 
 // r is collinear with p-q: does it lie within the segment's bounding box?
 bool within_box(Vec2 p, Vec2 q, Vec2 r) noexcept {
@@ -54,8 +52,7 @@ double Rect::distance_to(Vec2 p) const noexcept {
 }
 
 bool Rect::overlaps(const Rect& other) const noexcept {
-  return std::min(x1, other.x1) > std::max(x0, other.x0) &&
-         std::min(y1, other.y1) > std::max(y0, other.y0);
+  return std::min(x1, other.x1) > std::max(x0, other.x0) && std::min(y1, other.y1) > std::max(y0, other.y0);
 }
 
 bool segments_intersect(Vec2 p, Vec2 q, Vec2 a, Vec2 b) noexcept {
@@ -63,8 +60,7 @@ bool segments_intersect(Vec2 p, Vec2 q, Vec2 a, Vec2 b) noexcept {
   const double d2 = cross(a, b, q);
   const double d3 = cross(p, q, a);
   const double d4 = cross(p, q, b);
-  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
-    return true;
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
   // Touching and collinear cases.
   if (d1 == 0 && within_box(a, b, p)) return true;
   if (d2 == 0 && within_box(a, b, q)) return true;
@@ -127,21 +123,18 @@ void RoomsGeometry::validate(double step_length) const {
                                          std::to_string(std::min(width, height)) + "), got " +
                                          std::to_string(step_length));
   for (const Segment& s : wall_segments)
-    if (!finite(s.a) || !finite(s.b))
-      throw ConfigError("geometry.wall_segments", "end points must be finite");
+    if (!finite(s.a) || !finite(s.b)) throw ConfigError("geometry.wall_segments", "end points must be finite");
   for (const Rect& r : wall_rects)
     if (!finite(r) || !(r.x1 > r.x0 && r.y1 > r.y0))
-      throw ConfigError("geometry.wall_rects", "rectangle " + rect_text(r) +
-                                                   " must be finite with x1 > x0 and y1 > y0");
+      throw ConfigError("geometry.wall_rects",
+                        "rectangle " + rect_text(r) + " must be finite with x1 > x0 and y1 > y0");
   if (!finite(goal) || !(goal.x1 > goal.x0 && goal.y1 > goal.y0))
-    throw ConfigError("geometry.goal", "goal region " + rect_text(goal) +
-                                           " must have positive width and height");
+    throw ConfigError("geometry.goal", "goal region " + rect_text(goal) + " must have positive width and height");
   if (!inside_arena(*this, goal))
     throw ConfigError("geometry.goal", "goal region " + rect_text(goal) + " must lie inside the arena");
   for (const Rect& d : doorways) {
     if (!finite(d) || !(d.x1 > d.x0 && d.y1 > d.y0))
-      throw ConfigError("geometry.doorways", "doorway region " + rect_text(d) +
-                                                 " must have positive width and height");
+      throw ConfigError("geometry.doorways", "doorway region " + rect_text(d) + " must have positive width and height");
     if (!inside_arena(*this, d))
       throw ConfigError("geometry.doorways", "doorway region " + rect_text(d) + " must lie inside the arena");
   }
@@ -151,8 +144,8 @@ void RoomsGeometry::validate(double step_length) const {
       throw ConfigError("geometry.starts", "start " + point_text(s) + " lies outside the arena");
     for (const Rect& r : wall_rects)
       if (r.contains(s))
-        throw ConfigError("geometry.starts", "start " + point_text(s) + " lies inside the wall rectangle " +
-                                                 rect_text(r));
+        throw ConfigError("geometry.starts",
+                          "start " + point_text(s) + " lies inside the wall rectangle " + rect_text(r));
     for (const Segment& w : wall_segments)
       if (segments_intersect(s, s, w.a, w.b))
         throw ConfigError("geometry.starts", "start " + point_text(s) + " lies on a wall segment");

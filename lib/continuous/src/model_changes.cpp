@@ -19,9 +19,8 @@ void ContinuousDetectorConfig::validate() const {
   require_in_range("tie_tolerance", tie_tolerance, 0.0, 1e300);
 }
 
-void evaluate_space_given_pi_ts(std::span<const double> q, std::span<const double> pi_ts,
-                                const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
-                                SpaceEvaluation& out) noexcept {
+void evaluate_space_given_pi_ts(std::span<const double> q, std::span<const double> pi_ts, const SpaceEvaluation* main,
+                                double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
   const int n = static_cast<int>(q.size());
   out = SpaceEvaluation{};
   out.num_actions = n;
@@ -92,8 +91,7 @@ ContinuousEvaluation ContinuousModelChanges::evaluate(Vec2 s, const Dqn& learner
     long long total = 0;
     for (int k = 0; k < k_points; ++k) total += ev.counts[k][a];
     for (int k = 0; k < k_points; ++k)
-      weights(a, k) = total > 0 ? static_cast<double>(ev.counts[k][a]) / static_cast<double>(total)
-                                : 1.0 / k_points;
+      weights(a, k) = total > 0 ? static_cast<double>(ev.counts[k][a]) / static_cast<double>(total) : 1.0 / k_points;
   }
 
   const Matrix x = learner.encode(ev.points);
@@ -108,8 +106,7 @@ ContinuousEvaluation ContinuousModelChanges::evaluate(Vec2 s, const Dqn& learner
 
   // eq. 15: N sampled networks (one dropout mask per pass, shared by the pass's K' inputs).
   replicated_ = x.replicate(1, passes);
-  draw_dropout_masks(learner.online().sizes(), learner.dropout_rates(), passes * k_points, k_points, rng_,
-                     masks_);
+  draw_dropout_masks(learner.online().sizes(), learner.dropout_rates(), passes * k_points, k_points, rng_, masks_);
   const Matrix& qd = learner.online().forward(replicated_, masks_, cache_);
   Matrix samples_main(num_moves, passes);
   Matrix samples_agg(num_moves, passes);
@@ -157,8 +154,6 @@ void ContinuousModelChanges::on_step(const ContinuousTransition& t, const Dqn& l
   current_ = m;
 }
 
-void ContinuousModelChanges::on_episode_end(const EpisodeSummary& /*summary*/, const Dqn& /*learner*/) {
-  ++episode_;
-}
+void ContinuousModelChanges::on_episode_end(const EpisodeSummary& /*summary*/, const Dqn& /*learner*/) { ++episode_; }
 
 }  // namespace subgoal::continuous

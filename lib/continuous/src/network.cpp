@@ -35,8 +35,7 @@ Mlp::Mlp(std::vector<int> sizes, Rng& rng) : sizes_(std::move(sizes)) {
 
 std::size_t Mlp::num_parameters() const noexcept {
   std::size_t n = 0;
-  for (int l = 0; l < num_layers(); ++l)
-    n += static_cast<std::size_t>(weights_[l].size() + biases_[l].size());
+  for (int l = 0; l < num_layers(); ++l) n += static_cast<std::size_t>(weights_[l].size() + biases_[l].size());
   return n;
 }
 
@@ -95,8 +94,8 @@ void Mlp::backward(const ForwardCache& cache, const std::vector<Matrix>& masks, 
   }
 }
 
-void draw_dropout_masks(std::span<const int> sizes, std::span<const double> rates, int columns, int group,
-                        Rng& rng, std::vector<Matrix>& masks) {
+void draw_dropout_masks(std::span<const int> sizes, std::span<const double> rates, int columns, int group, Rng& rng,
+                        std::vector<Matrix>& masks) {
   assert(rates.size() + 1 == sizes.size());
   assert(group >= 1 && columns % group == 0);
   masks.resize(rates.size());
@@ -125,9 +124,7 @@ OptimizerKind parse_optimizer(std::string_view name) {
   throw ConfigError("optimizer", "'" + std::string(name) + "' is not allowed (allowed: adam, sgd)");
 }
 
-std::string_view optimizer_name(OptimizerKind kind) noexcept {
-  return kind == OptimizerKind::adam ? "adam" : "sgd";
-}
+std::string_view optimizer_name(OptimizerKind kind) noexcept { return kind == OptimizerKind::adam ? "adam" : "sgd"; }
 
 void OptimizerConfig::validate() const {
   require_in_range("learning_rate", learning_rate, 0.0, 1.0);

@@ -14,8 +14,7 @@ SpatialGrid::SpatialGrid(double width, double height, double cell_size) : cell_(
     throw ConfigError("cell_size", "must be a finite number > 0, got " + std::to_string(cell_size));
   const double cx = std::ceil(width / cell_size);
   const double cy = std::ceil(height / cell_size);
-  if (!(cx * cy <= 16777216.0))
-    throw ConfigError("cell_size", "too small for the arena (more than 2^24 index cells)");
+  if (!(cx * cy <= 16777216.0)) throw ConfigError("cell_size", "too small for the arena (more than 2^24 index cells)");
   nx_ = std::max(1, static_cast<int>(cx));
   ny_ = std::max(1, static_cast<int>(cy));
   cells_.resize(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_));
@@ -66,7 +65,8 @@ std::array<int, num_moves> SpatialGrid::count_within(Vec2 p, double radius) cons
         const double dx = s.x - p.x;
         const double dy = s.y - p.y;
         if (dx * dx + dy * dy <= r2)
-          for (int a = 0; a < num_moves; ++a) counts[static_cast<std::size_t>(a)] += s.counts[static_cast<std::size_t>(a)];
+          for (int a = 0; a < num_moves; ++a)
+            counts[static_cast<std::size_t>(a)] += s.counts[static_cast<std::size_t>(a)];
       }
     }
   }
@@ -74,8 +74,7 @@ std::array<int, num_moves> SpatialGrid::count_within(Vec2 p, double radius) cons
 }
 
 ReplayBuffer::ReplayBuffer(int capacity, double width, double height, double cell_size)
-    : capacity_(capacity), index_(width, height, cell_size), width_(width), height_(height),
-      cell_size_(cell_size) {
+    : capacity_(capacity), index_(width, height, cell_size), width_(width), height_(height), cell_size_(cell_size) {
   if (capacity < 1) throw ConfigError("replay_capacity", "must be >= 1, got " + std::to_string(capacity));
   data_.reserve(static_cast<std::size_t>(capacity));
 }

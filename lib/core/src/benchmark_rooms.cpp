@@ -164,7 +164,8 @@ std::string canonical_room_name(std::string_view name) {
 
 std::string open_room_text(int rows, int cols) {
   if (rows < 1 || cols < 1 || rows * cols < 2)
-    throw ConfigError("size", fmt::format("{}x{}: an open room needs rows, cols >= 1 and at least 2 cells", rows, cols));
+    throw ConfigError("size",
+                      fmt::format("{}x{}: an open room needs rows, cols >= 1 and at least 2 cells", rows, cols));
   const std::string border(static_cast<std::size_t>(cols) + 2, '#');
   std::string text = fmt::format("name open-{}x{}\n", rows, cols) + border + "\n";
   for (int r = 0; r < rows; ++r) {

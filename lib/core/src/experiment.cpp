@@ -9,8 +9,10 @@
 namespace subgoal {
 
 void DetectionRunConfig::validate() const {
-  if (episodes < 1 || episodes > 10'000'000) throw ConfigError("episodes", fmt::format("{} is outside [1, 10000000]", episodes));
-  if (max_steps < 0 || max_steps > 100'000'000) throw ConfigError("max-steps", fmt::format("{} is outside [0, 100000000] (0 = the map's cap)", max_steps));
+  if (episodes < 1 || episodes > 10'000'000)
+    throw ConfigError("episodes", fmt::format("{} is outside [1, 10000000]", episodes));
+  if (max_steps < 0 || max_steps > 100'000'000)
+    throw ConfigError("max-steps", fmt::format("{} is outside [0, 100000000] (0 = the map's cap)", max_steps));
   sarsa.validate();
 }
 

@@ -57,7 +57,7 @@ thread_local Memo<natural_exp> memo_exp;
 struct BehaviourConstants {
   double epsilon = std::numeric_limits<double>::quiet_NaN();
   int n = 0;
-  double base = 0.0;                           // eps / n
+  double base = 0.0;                             // eps / n
   std::array<double, max_actions + 1> greedy{};  // [g]: eps / n + (1 - eps) / g
   std::array<double, max_actions + 1> log{};     // [0]: ln(eps / n); [g]: ln greedy[g]
 };
@@ -134,8 +134,8 @@ void free_energy_n(const SpaceEvaluation* main, double epsilon, const FreeEnergy
       log_w[a] = -std::numeric_limits<double>::infinity();
       continue;
     }
-    const double u = out.log_pi_ts[a];                          // eq. 3
-    const double hat = u - inv_beta * (u - ref.log_pi_ts[a]);   // eq. 8
+    const double u = out.log_pi_ts[a];                         // eq. 3
+    const double hat = u - inv_beta * (u - ref.log_pi_ts[a]);  // eq. 8
     alpha_hat[a] = config.alpha * hat;
     log_w[a] = behaviour.log[kind] + alpha_hat[a];
     top = std::max(top, log_w[a]);
@@ -152,7 +152,7 @@ void free_energy_n(const SpaceEvaluation* main, double epsilon, const FreeEnergy
     const double p = out.pi_star[a];
     if (p == 0.0) continue;  // 0 log 0 = 0
     // eq. 6 at pi*, with ln pi* = ln w - ln z in closed form.
-    const double log_p = log_w[a] - log_z;           // ln pi*
+    const double log_p = log_w[a] - log_z;            // ln pi*
     const double log_ratio_b = alpha_hat[a] - log_z;  // ln(pi* / pi_B)
     f += p * (inv_alpha * log_ratio_b + inv_beta * (log_p - ref.log_pi_ts[a]) - out.log_pi_ts[a]);
   }
@@ -178,7 +178,7 @@ void space_policy_n(const SpaceEvaluation* main, double epsilon, const FreeEnerg
     hi[a] = out.q[a] + out.mu[a];
   }
   thompson_exact({lo.data(), static_cast<std::size_t>(n)}, {hi.data(), static_cast<std::size_t>(n)},
-                 {out.pi_ts.data(), static_cast<std::size_t>(n)});  // eq. 10
+                 {out.pi_ts.data(), static_cast<std::size_t>(n)});        // eq. 10
   for (int a = 0; a < n; ++a) out.log_pi_ts[a] = memo_log(out.pi_ts[a]);  // eq. 3
   free_energy_n<N>(main, epsilon, config, out);
 }

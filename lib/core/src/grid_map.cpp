@@ -134,8 +134,7 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
     for (std::size_t c = 0; c < body.size(); ++c) {
       if (!is_grid_char(body[c]))
         fail(line.number, static_cast<int>(c) + 1,
-             fmt::format("unknown map character '{}' (allowed: # wall, . free, S start, G goal, D doorway)",
-                         body[c]));
+             fmt::format("unknown map character '{}' (allowed: # wall, . free, S start, G goal, D doorway)", body[c]));
     }
     if (!grid.empty() && body.size() != grid.front().size())
       fail(line.number, static_cast<int>(std::min(body.size(), grid.front().size())) + 1,
@@ -174,14 +173,16 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
 
   auto check_cell = [&](Cell cell, int line, const char* what) {
     if (!map.in_bounds(cell))
-      fail(line, 1, fmt::format("{} ({}, {}) is outside the {}x{} grid", what, cell.row, cell.col, map.rows_, map.cols_));
+      fail(line, 1,
+           fmt::format("{} ({}, {}) is outside the {}x{} grid", what, cell.row, cell.col, map.rows_, map.cols_));
     if (map.is_wall(cell)) fail(line, 1, fmt::format("{} ({}, {}) is a wall", what, cell.row, cell.col));
   };
   for (const auto& pending : jumps) {
     const char* kind = pending.teleport ? "teleport" : "transfer";
     check_cell(pending.jump.from, pending.line, pending.teleport ? "teleport source" : "transfer source");
     check_cell(pending.jump.to, pending.line, pending.teleport ? "teleport target" : "transfer target");
-    if (pending.jump.from == pending.jump.to) fail(pending.line, 1, fmt::format("{} goes nowhere (source = target)", kind));
+    if (pending.jump.from == pending.jump.to)
+      fail(pending.line, 1, fmt::format("{} goes nowhere (source = target)", kind));
     if (pending.teleport && *map.state_at(pending.jump.from) == map.goal_)
       fail(pending.line, 1, "a teleport cannot start at the goal");
     auto& list = pending.teleport ? map.teleports_ : map.transfers_;
@@ -193,8 +194,9 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
     if (!pending.teleport) continue;
     for (const Jump& u : map.teleports_)
       if (pending.jump.to == u.from)
-        fail(pending.line, 1, fmt::format("teleport target ({}, {}) is itself a teleport source (no chains)",
-                                          pending.jump.to.row, pending.jump.to.col));
+        fail(pending.line, 1,
+             fmt::format("teleport target ({}, {}) is itself a teleport source (no chains)", pending.jump.to.row,
+                         pending.jump.to.col));
   }
 
   // Ground-truth groups: 4-connected components of 'D' cells, then explicit `bottleneck` lines.
@@ -208,7 +210,8 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
       const Cell cur = queue.front();
       queue.pop_front();
       group.push_back(*map.state_at(cur));
-      const Cell next[4] = {{cur.row - 1, cur.col}, {cur.row + 1, cur.col}, {cur.row, cur.col - 1}, {cur.row, cur.col + 1}};
+      const Cell next[4] = {
+          {cur.row - 1, cur.col}, {cur.row + 1, cur.col}, {cur.row, cur.col - 1}, {cur.row, cur.col + 1}};
       for (Cell n : next) {
         if (!map.in_bounds(n)) continue;
         const auto k = static_cast<std::size_t>(n.row * map.cols_ + n.col);
@@ -226,7 +229,8 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
     for (std::size_t i = 0; i < pending.cells.size(); ++i) {
       const Cell cell = pending.cells[i];
       if (!map.in_bounds(cell) || map.is_wall(cell))
-        fail(pending.line, pending.columns[i], fmt::format("bottleneck cell ({}, {}) is not a free cell", cell.row, cell.col));
+        fail(pending.line, pending.columns[i],
+             fmt::format("bottleneck cell ({}, {}) is not a free cell", cell.row, cell.col));
       group.push_back(*map.state_at(cell));
     }
     std::sort(group.begin(), group.end());
@@ -250,7 +254,8 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
     queue.pop_front();
     if (s == map.goal_) break;
     const Cell cur = map.cells_[s];
-    std::vector<Cell> next = {{cur.row - 1, cur.col}, {cur.row + 1, cur.col}, {cur.row, cur.col - 1}, {cur.row, cur.col + 1}};
+    std::vector<Cell> next = {
+        {cur.row - 1, cur.col}, {cur.row + 1, cur.col}, {cur.row, cur.col - 1}, {cur.row, cur.col + 1}};
     for (const Jump& j : map.transfers_)
       if (j.from == cur) next.push_back(j.to);
     for (Cell n : next) {
@@ -281,8 +286,10 @@ std::string GridMap::to_text() const {
     if (s == goal_) grid[cells_[s].row][cells_[s].col] = 'G';
   }
   for (const auto& row : grid) out << row << "\n";
-  for (const Jump& t : teleports_) out << fmt::format("teleport {} {} -> {} {}\n", t.from.row, t.from.col, t.to.row, t.to.col);
-  for (const Jump& t : transfers_) out << fmt::format("transfer {} {} -> {} {}\n", t.from.row, t.from.col, t.to.row, t.to.col);
+  for (const Jump& t : teleports_)
+    out << fmt::format("teleport {} {} -> {} {}\n", t.from.row, t.from.col, t.to.row, t.to.col);
+  for (const Jump& t : transfers_)
+    out << fmt::format("transfer {} {} -> {} {}\n", t.from.row, t.from.col, t.to.row, t.to.col);
   for (const auto& group : groups_) {
     out << "bottleneck";
     for (StateId s : group) out << ' ' << cells_[s].row << ' ' << cells_[s].col;

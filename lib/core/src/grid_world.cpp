@@ -13,7 +13,8 @@ namespace subgoal {
 
 void GridWorldConfig::validate() const {
   require_in_range("slip", slip, 0.0, 1.0);
-  for (auto [name, value] : {std::pair{"step-reward", step_reward}, {"goal-reward", goal_reward}, {"wall-reward", wall_reward}})
+  for (auto [name, value] :
+       {std::pair{"step-reward", step_reward}, {"goal-reward", goal_reward}, {"wall-reward", wall_reward}})
     require_in_range(name, value, -1e12, 1e12);
 }
 
@@ -31,7 +32,8 @@ GridWorld::GridWorld(std::shared_ptr<const GridMap> map, GridWorldConfig config)
 void GridWorld::build_tables() {
   const GridMap& m = *map_;
   auto land = [&](Cell cell) -> StateId {
-    for (const Jump& t : m.teleports()) if (t.from == cell) return *m.state_at(t.to);
+    for (const Jump& t : m.teleports())
+      if (t.from == cell) return *m.state_at(t.to);
     return *m.state_at(cell);
   };
   auto arrive = [&](StateId s, StateId next) -> StepResult {
@@ -72,7 +74,10 @@ void GridWorld::build_tables() {
       if (s == m.goal()) continue;
       const Cell c = m.cell(s);
       const int d = std::abs(c.row - corner.row) + std::abs(c.col - corner.col);
-      if (d < best_distance) { best_distance = d; best = s; }
+      if (d < best_distance) {
+        best_distance = d;
+        best = s;
+      }
     }
     bool duplicate = false;
     for (StateId c : corners_) duplicate = duplicate || c == best;
@@ -99,10 +104,8 @@ StepResult GridWorld::deterministic_step(StateId s, ActionId a) const noexcept {
 }
 
 std::vector<Outcome> GridWorld::outcomes(StateId s, ActionId a) const {
-  if (s < 0 || s >= num_states())
-    throw std::out_of_range(fmt::format("state {} outside [0, {})", s, num_states()));
-  if (a < 0 || a >= num_actions_)
-    throw std::out_of_range(fmt::format("action {} outside [0, {})", a, num_actions_));
+  if (s < 0 || s >= num_states()) throw std::out_of_range(fmt::format("state {} outside [0, {})", s, num_states()));
+  if (a < 0 || a >= num_actions_) throw std::out_of_range(fmt::format("action {} outside [0, {})", a, num_actions_));
   std::vector<Outcome> out;
   auto add = [&](const StepResult& r, double p) {
     if (p <= 0.0) return;

@@ -22,8 +22,8 @@ void write_bytes(const std::string& path, const char* data, std::size_t size) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   // The temporary file sits beside the target so the rename stays on one file system.
-  const fs::path temp = target.parent_path() /
-                        fmt::format(".{}.tmp-{}", target.filename().string(), static_cast<long>(::getpid()));
+  const fs::path temp =
+      target.parent_path() / fmt::format(".{}.tmp-{}", target.filename().string(), static_cast<long>(::getpid()));
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
@@ -67,8 +67,7 @@ void ensure_directory(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   if (ec) throw Error(fmt::format("cannot create directory '{}': {}", path, ec.message()));
-  if (!std::filesystem::is_directory(path))
-    throw Error(fmt::format("'{}' exists and is not a directory", path));
+  if (!std::filesystem::is_directory(path)) throw Error(fmt::format("'{}' exists and is not a directory", path));
 }
 
 }  // namespace subgoal

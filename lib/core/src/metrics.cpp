@@ -92,7 +92,8 @@ DetectionScore score_detection(std::span<const Cell> detected, const GroundTruth
     }
   }
   s.precision = s.detected > 0 ? static_cast<double>(s.correct) / s.detected : 0.0;
-  s.recall = truth.doorways.empty() ? 0.0 : static_cast<double>(s.doorways_hit) / static_cast<double>(truth.doorways.size());
+  s.recall =
+      truth.doorways.empty() ? 0.0 : static_cast<double>(s.doorways_hit) / static_cast<double>(truth.doorways.size());
   s.f1 = s.precision + s.recall > 0.0 ? 2.0 * s.precision * s.recall / (s.precision + s.recall) : 0.0;
   s.path_recall = path_doorways > 0 ? static_cast<double>(path_hits) / path_doorways : 0.0;
   return s;

@@ -17,8 +17,7 @@ void parse_param(std::string_view text, ParamMap& into) {
   into[std::string(text.substr(0, eq))] = std::string(text.substr(eq + 1));
 }
 
-ParamReader::ParamReader(const ParamMap& params, std::string prefix)
-    : params_(params), prefix_(std::move(prefix)) {}
+ParamReader::ParamReader(const ParamMap& params, std::string prefix) : params_(params), prefix_(std::move(prefix)) {}
 
 const std::string* ParamReader::find(std::string_view key) {
   read_.emplace(key);

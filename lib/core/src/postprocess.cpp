@@ -101,8 +101,8 @@ NmsMode parse_nms_mode(std::string_view name) {
   throw ConfigError("nms", fmt::format("unknown mode '{}' (allowed: local-max, greedy)", name));
 }
 
-SubgoalList non_maximum_suppression(std::span<const double> scores, std::span<const Cell> cells, int rows,
-                                    int cols, int radius, NmsMode mode) {
+SubgoalList non_maximum_suppression(std::span<const double> scores, std::span<const Cell> cells, int rows, int cols,
+                                    int radius, NmsMode mode) {
   if (scores.size() != cells.size()) throw std::invalid_argument("non_maximum_suppression: sizes differ");
   if (radius < 0) throw std::invalid_argument("non_maximum_suppression: negative radius");
   std::vector<StateId> index(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), -1);
@@ -158,7 +158,8 @@ SubgoalList non_maximum_suppression(std::span<const double> scores, std::span<co
 }
 
 void PostprocessConfig::validate() const {
-  if (nms_radius < 0 || nms_radius > 1000) throw ConfigError("nms-radius", fmt::format("{} is outside [0, 1000]", nms_radius));
+  if (nms_radius < 0 || nms_radius > 1000)
+    throw ConfigError("nms-radius", fmt::format("{} is outside [0, 1000]", nms_radius));
 }
 
 Detection detect_subgoals(std::span<const double> scores, std::span<const Cell> cells, int rows, int cols,

@@ -101,8 +101,10 @@ void point_masses(const double* lo, const double* hi, double* p) noexcept {
     for (int j = 0; j < N && q > 0.0; ++j) {
       if (j == i) continue;
       if (hi[j] == lo[j]) {
-        if (lo[j] > c) q = 0.0;
-        else if (lo[j] == c) ++ties;
+        if (lo[j] > c)
+          q = 0.0;
+        else if (lo[j] == c)
+          ++ties;
       } else if (c <= lo[j]) {
         q = 0.0;
       } else if (c < hi[j]) {
@@ -169,17 +171,17 @@ void thompson_exact_n(const double* lo, const double* hi, double* out, bool redu
 void thompson_exact(std::span<const double> lo, std::span<const double> hi, std::span<double> out) {
   assert(!lo.empty() && lo.size() <= 8 && hi.size() == lo.size() && out.size() == lo.size());
   with_count<8>(static_cast<int>(lo.size()),
-             [&](auto size) { thompson_exact_n<size()>(lo.data(), hi.data(), out.data(), true); });
+                [&](auto size) { thompson_exact_n<size()>(lo.data(), hi.data(), out.data(), true); });
 }
 
 void detail::thompson_exact_unreduced(std::span<const double> lo, std::span<const double> hi, std::span<double> out) {
   assert(!lo.empty() && lo.size() <= 8 && hi.size() == lo.size() && out.size() == lo.size());
   with_count<8>(static_cast<int>(lo.size()),
-             [&](auto size) { thompson_exact_n<size()>(lo.data(), hi.data(), out.data(), false); });
+                [&](auto size) { thompson_exact_n<size()>(lo.data(), hi.data(), out.data(), false); });
 }
 
-void thompson_monte_carlo(std::span<const double> lo, std::span<const double> hi, std::span<double> out,
-                          int samples, Rng& rng) {
+void thompson_monte_carlo(std::span<const double> lo, std::span<const double> hi, std::span<double> out, int samples,
+                          Rng& rng) {
   const int n = static_cast<int>(lo.size());
   std::fill(out.begin(), out.end(), 0.0);
   std::array<double, 16> x{};
@@ -188,8 +190,11 @@ void thompson_monte_carlo(std::span<const double> lo, std::span<const double> hi
     int ties = 0;
     for (int k = 0; k < n; ++k) {
       x[k] = lo[k] + (hi[k] - lo[k]) * rng.uniform();
-      if (x[k] > best) { best = x[k]; ties = 1; }
-      else if (x[k] == best) ++ties;
+      if (x[k] > best) {
+        best = x[k];
+        ties = 1;
+      } else if (x[k] == best)
+        ++ties;
     }
     for (int k = 0; k < n; ++k)
       if (x[k] == best) out[k] += 1.0 / ties;

@@ -114,8 +114,8 @@ CompactGraph compact_graph(const TransitionCounts& counts, GraphKind kind) {
   return g;
 }
 
-CompactGraph make_compact_graph(int num_states, std::vector<StateId> states,
-                                std::span<const WeightedEdge> edges, GraphKind kind) {
+CompactGraph make_compact_graph(int num_states, std::vector<StateId> states, std::span<const WeightedEdge> edges,
+                                GraphKind kind) {
   CompactGraph g;
   g.kind = kind;
   g.states = std::move(states);
@@ -195,7 +195,8 @@ std::vector<int> hops_to(const CompactGraph& backward, StateId target, std::span
   const int sources[1] = {source};
   const std::vector<int> hops = bfs_hops(backward, sources, is_blocked);
   for (int v = 0; v < backward.num_vertices(); ++v)
-    distance[static_cast<std::size_t>(backward.states[static_cast<std::size_t>(v)])] = hops[static_cast<std::size_t>(v)];
+    distance[static_cast<std::size_t>(backward.states[static_cast<std::size_t>(v)])] =
+        hops[static_cast<std::size_t>(v)];
   return distance;
 }
 
@@ -233,7 +234,8 @@ std::vector<int> largest_component(const CompactGraph& graph) {
   for (int v = 0; v < n; ++v) ++size[static_cast<std::size_t>(find(v))];
   int best = -1;
   for (int v = 0; v < n; ++v) {  // roots are the lowest vertex of their component
-    if (find(v) == v && (best < 0 || size[static_cast<std::size_t>(v)] > size[static_cast<std::size_t>(best)])) best = v;
+    if (find(v) == v && (best < 0 || size[static_cast<std::size_t>(v)] > size[static_cast<std::size_t>(best)]))
+      best = v;
   }
   std::vector<int> out;
   if (best < 0) return out;

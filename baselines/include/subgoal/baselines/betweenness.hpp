@@ -17,8 +17,8 @@
 #include <utility>
 #include <vector>
 
-#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
+#include "subgoal/transition_graph.hpp"
 
 namespace subgoal::baselines {
 

@@ -23,16 +23,16 @@
 
 #include <vector>
 
-#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
+#include "subgoal/transition_graph.hpp"
 
 namespace subgoal::baselines {
 
 /// Parameters of the L-cut source.
 struct LCutConfig {
-  int window = 0;          ///< `window`: transitions per local graph, 0 = whole episode, [0, 1e7]
-  double max_ncut = 0.2;   ///< `max-ncut`: accept cuts with NCut <= this, [0, 2]
-  int min_visits = 3;      ///< `min-visits`: local graphs a state must appear in, [1, 1e6]
+  int window = 0;         ///< `window`: transitions per local graph, 0 = whole episode, [0, 1e7]
+  double max_ncut = 0.2;  ///< `max-ncut`: accept cuts with NCut <= this, [0, 2]
+  int min_visits = 3;     ///< `min-visits`: local graphs a state must appear in, [1, 1e6]
   PostprocessConfig postprocess{};
   void validate() const;
   /// Reads `window`, `max-ncut`, `min-visits` and the post-processing keys; rejects unknown keys.
@@ -41,9 +41,9 @@ struct LCutConfig {
 
 /// A two-way partition of a compact graph.
 struct NormalisedCut {
-  std::vector<int> side_a;   ///< vertices of A, ascending (the sweep prefix)
-  std::vector<int> boundary; ///< vertices incident to a cut edge, ascending
-  double ncut = 0.0;         ///< NCut(A, B); +inf when the graph has fewer than 2 vertices
+  std::vector<int> side_a;    ///< vertices of A, ascending (the sweep prefix)
+  std::vector<int> boundary;  ///< vertices incident to a cut edge, ascending
+  double ncut = 0.0;          ///< NCut(A, B); +inf when the graph has fewer than 2 vertices
 };
 
 /// The spectral normalised cut of a connected undirected graph (see the file comment).

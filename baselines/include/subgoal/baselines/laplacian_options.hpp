@@ -29,8 +29,8 @@
 
 #include "subgoal/baselines/detect_rule.hpp"
 #include "subgoal/baselines/spectral.hpp"
-#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
+#include "subgoal/transition_graph.hpp"
 
 namespace subgoal::baselines {
 

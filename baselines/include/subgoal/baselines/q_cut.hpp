@@ -29,14 +29,14 @@
 #include <vector>
 
 #include "subgoal/baselines/detect_rule.hpp"
-#include "subgoal/transition_graph.hpp"
 #include "subgoal/source.hpp"
+#include "subgoal/transition_graph.hpp"
 
 namespace subgoal::baselines {
 
 /// Parameters of the Q-cut source.
 struct QCutConfig {
-  int region_radius = 1;  ///< `region-radius`, hops around the start and the sink, [0, 1000]
+  int region_radius = 1;                   ///< `region-radius`, hops around the start and the sink, [0, 1000]
   DetectRule detect = DetectRule::native;  ///< `detect`
   PostprocessConfig postprocess{};
   void validate() const;
@@ -53,8 +53,7 @@ struct CutResult {
 
 /// Minimum cut between two disjoint, non-empty state sets on the directed capacity graph of
 /// `counts` (capacities n(u->v)/n(u)). Sets must contain only visited states.
-CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> sources,
-                      std::span<const StateId> sinks);
+CutResult minimum_cut(const TransitionCounts& counts, std::span<const StateId> sources, std::span<const StateId> sinks);
 
 class QCutSource final : public SubgoalSource {
  public:

@@ -27,10 +27,10 @@ namespace subgoal::baselines {
 
 /// Parameters of the relative-novelty source.
 struct RelativeNoveltyConfig {
-  int lag = 7;             ///< `lag`: window length l (the paper's value), [1, 10000]
-  double threshold = 2.0;  ///< `threshold`: an RN score above this is "high", [0, 1e6]
-  int min_scores = 5;      ///< `min-scores`: RN scores a state needs before it is scored, [1, 1e6]
-  bool run_memory = false; ///< `memory=run`: novelty counts over the run instead of per episode
+  int lag = 7;              ///< `lag`: window length l (the paper's value), [1, 10000]
+  double threshold = 2.0;   ///< `threshold`: an RN score above this is "high", [0, 1e6]
+  int min_scores = 5;       ///< `min-scores`: RN scores a state needs before it is scored, [1, 1e6]
+  bool run_memory = false;  ///< `memory=run`: novelty counts over the run instead of per episode
   PostprocessConfig postprocess{};
   void validate() const;
   /// Reads `lag`, `threshold`, `min-scores`, `memory` and the post-processing keys.
@@ -60,9 +60,9 @@ class RelativeNoveltySource final : public SubgoalSource {
 
   RelativeNoveltyConfig config_;
   std::vector<StateId> trajectory_;
-  std::vector<double> novelty_;      // nu_i along the trajectory
-  std::vector<double> visits_;       // n(x) (this episode or the run)
-  std::vector<StateId> touched_;     // states whose episode counts must be cleared
+  std::vector<double> novelty_;   // nu_i along the trajectory
+  std::vector<double> visits_;    // n(x) (this episode or the run)
+  std::vector<StateId> touched_;  // states whose episode counts must be cleared
   std::vector<double> total_;
   std::vector<double> high_;
   std::vector<double> scores_;

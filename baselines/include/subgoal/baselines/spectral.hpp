@@ -53,8 +53,8 @@ struct EigenPairs {
 ///
 /// Eigenvector signs are normalised so that the entry of largest magnitude is positive (the
 /// lowest index among magnitudes within a relative 1e-9 of the largest). Iterative eigenvectors
-/// are accurate to about residual / eigen-gap (typically 1e-8 on the benchmark rooms). For a repeated eigenvalue the basis of its eigenspace is
-/// whatever the method converges to.
+/// are accurate to about residual / eigen-gap (typically 1e-8 on the benchmark rooms). For a repeated eigenvalue the
+/// basis of its eigenspace is whatever the method converges to.
 EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianKind kind,
                                 EigenMethod method = EigenMethod::automatic);
 

@@ -29,10 +29,10 @@ concept EpisodicEnvironment = requires(const E& env, Rng& rng, const state_of<E>
 /// `learn(t, next_action)` gets `no_action` when `t.terminated`.
 template <class L, class State = StateId>
 concept EpisodeLearner = requires(L& learner, const BasicTransition<State>& t, const State& s, ActionId a, Rng& rng) {
-  { learner.begin_episode(s) };
+  {learner.begin_episode(s)};
   { learner.act(s, rng) } -> std::convertible_to<ActionId>;
-  { learner.learn(t, a) };
-  { learner.end_episode() };
+  {learner.learn(t, a)};
+  {learner.end_episode()};
 };
 
 /// What the loop reports about a finished episode.
@@ -48,9 +48,9 @@ struct EpisodeSummary {
 template <class O, class L, class State = StateId>
 concept EpisodeObserver = requires(O& o, const L& learner, const BasicTransition<State>& t, const State& s,
                                    const EpisodeSummary& summary) {
-  { o.on_episode_begin(s, learner) };
-  { o.on_step(t, learner) };
-  { o.on_episode_end(summary, learner) };
+  {o.on_episode_begin(s, learner)};
+  {o.on_step(t, learner)};
+  {o.on_episode_end(summary, learner)};
 };
 
 /// Runs one episode of at most `max_steps` steps (`max_steps >= 1`) - the one episode loop of the
@@ -59,8 +59,9 @@ concept EpisodeObserver = requires(O& o, const L& learner, const BasicTransition
 /// terminal; learner update; observers. The first state is reported to observers before any step.
 /// The last allowed step is reported as `truncated` unless it terminated.
 template <EpisodicEnvironment Env, class Learner, class... Observers>
-  requires EpisodeLearner<Learner, state_of<Env>> && (EpisodeObserver<Observers, Learner, state_of<Env>> && ...)
-EpisodeSummary run_episode(const Env& env, Learner& learner, Rng& rng, int max_steps, Observers&... observers) {
+requires EpisodeLearner<Learner, state_of<Env>> &&
+    (EpisodeObserver<Observers, Learner, state_of<Env>>&&...)EpisodeSummary
+    run_episode(const Env& env, Learner& learner, Rng& rng, int max_steps, Observers&... observers) {
   using State = state_of<Env>;
   EpisodeSummary summary;
   State s = env.reset(rng);
@@ -69,8 +70,8 @@ EpisodeSummary run_episode(const Env& env, Learner& learner, Rng& rng, int max_s
   ActionId a = learner.act(s, rng);
   for (int t = 0; t < max_steps; ++t) {
     const auto step = env.step(s, a, rng);
-    const BasicTransition<State> tr{s, a, step.reward, step.next_state, step.terminated,
-                                    !step.terminated && t + 1 == max_steps};
+    const BasicTransition<State> tr{
+        s, a, step.reward, step.next_state, step.terminated, !step.terminated && t + 1 == max_steps};
     const ActionId next_action = tr.terminated ? no_action : learner.act(tr.next_state, rng);
     learner.learn(tr, next_action);
     (observers.on_step(tr, static_cast<const Learner&>(learner)), ...);

@@ -30,7 +30,9 @@ class ParseError : public Error {
  public:
   ParseError(std::string file, int line, int column, const std::string& message)
       : Error(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + message),
-        file_(std::move(file)), line_(line), column_(column) {}
+        file_(std::move(file)),
+        line_(line),
+        column_(column) {}
   const std::string& file() const noexcept { return file_; }
   /// 1-based line number.
   int line() const noexcept { return line_; }

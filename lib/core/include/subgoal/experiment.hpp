@@ -6,9 +6,9 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <string>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "subgoal/episode.hpp"
@@ -27,8 +27,8 @@ enum class ActingMode {
 
 /// Settings of one detection run.
 struct DetectionRunConfig {
-  int episodes = 50;       ///< >= 1
-  int max_steps = 0;       ///< episode cap; 0 = the map's cap (or 100 when the map sets none)
+  int episodes = 50;  ///< >= 1
+  int max_steps = 0;  ///< episode cap; 0 = the map's cap (or 100 when the map sets none)
   SarsaConfig sarsa{};
   ActingMode acting = ActingMode::epsilon_greedy;
   void validate() const;
@@ -92,10 +92,8 @@ struct DetectionHooks {
 /// `hooks.behaviour` when given, else as `config.acting` says (`acting_behaviour`). `config.sarsa`
 /// is not used here (the learner carries its own); the learner keeps its tables afterwards.
 /// Throws ConfigError when the acting mode needs a free-energy source and none is given.
-std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner,
-                                         std::span<SubgoalSource* const> sources,
-                                         const DetectionRunConfig& config, Rng& rng,
-                                         const DetectionHooks& hooks = {});
+std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner, std::span<SubgoalSource* const> sources,
+                                         const DetectionRunConfig& config, Rng& rng, const DetectionHooks& hooks = {});
 
 /// The behaviour policy the acting mode asks for: empty for epsilon-greedy; for
 /// ActingMode::free_energy the policy of the first source that offers one
@@ -110,8 +108,7 @@ using SourceParams = std::map<std::string, ParamMap, std::less<>>;
 /// every map (each source is created once), and no parameters are given for a source that is not
 /// selected. Throws ConfigError naming the source or parameter.
 void check_source_selection(const SourceRegistry& registry, std::span<const std::shared_ptr<const GridMap>> maps,
-                            std::span<const std::string> names, const SourceParams& params,
-                            std::uint64_t seed);
+                            std::span<const std::string> names, const SourceParams& params, std::uint64_t seed);
 
 /// One detection run with named sources: its sources (after the last episode), learner and
 /// per-episode records.

@@ -12,11 +12,11 @@ namespace subgoal {
 
 /// Detector parameters (defaults: the paper's alpha and beta; nu and L as DESIGN.md chooses).
 struct FreeEnergyConfig {
-  double alpha = 4.0;            ///< eq. 6-7 inverse temperature of the KL to pi_B, > 0
-  double beta = 7.0;             ///< eq. 6-8 weight of the KL to the main space, > 0
-  double nu = 0.05;              ///< eq. 11 confidence level, in (0, 3)
-  double aggregation_radius = 2; ///< L: phi(s) = free cells at Euclidean distance < L, > 0
-  double tie_tolerance = 1e-9;   ///< eq. 29: Main wins when F_Main <= F_Agg + tolerance, >= 0
+  double alpha = 4.0;             ///< eq. 6-7 inverse temperature of the KL to pi_B, > 0
+  double beta = 7.0;              ///< eq. 6-8 weight of the KL to the main space, > 0
+  double nu = 0.05;               ///< eq. 11 confidence level, in (0, 3)
+  double aggregation_radius = 2;  ///< L: phi(s) = free cells at Euclidean distance < L, > 0
+  double tie_tolerance = 1e-9;    ///< eq. 29: Main wins when F_Main <= F_Agg + tolerance, >= 0
   PostprocessConfig postprocess{};
   void validate() const;
   /// Reads alpha, beta, nu, L, tie-tolerance and the post-processing keys; rejects unknown keys.
@@ -120,20 +120,20 @@ class FreeEnergySource final : public SubgoalSource {
 
   FreeEnergyConfig config_;
   int num_actions_;
-  std::vector<ActionStats> stats_;           // num_states * num_actions
-  std::vector<StateId> neighbour_ids_;       // CSR of phi(s)
-  std::vector<int> neighbour_offsets_;       // num_states + 1
-  std::vector<double> model_changes_;        // MC(s)
-  std::vector<unsigned char> last_choice_;   // m*(s) when last evaluated
-  std::vector<int> evaluations_;             // how often m*(s) was evaluated
+  std::vector<ActionStats> stats_;          // num_states * num_actions
+  std::vector<StateId> neighbour_ids_;      // CSR of phi(s)
+  std::vector<int> neighbour_offsets_;      // num_states + 1
+  std::vector<double> model_changes_;       // MC(s)
+  std::vector<unsigned char> last_choice_;  // m*(s) when last evaluated
+  std::vector<int> evaluations_;            // how often m*(s) was evaluated
   // The main space at s depends only on the statistics of s and on epsilon. Its q, n and mu are
   // kept current (one action's width is recomputed per update); the rest is cached for the epsilon
   // it was computed with (NaN: stale, recomputed when s is next evaluated).
   mutable std::vector<SpaceEvaluation> main_cache_;
   mutable std::vector<double> main_cache_epsilon_;
-  mutable SpaceEvaluation scratch_;                 // the aggregation space of the last choose()
-  Space current_ = Space::main;              // m* of the agent's current state
-  bool synced_ = false;                      // Q mirrored from the learner since the last reset
+  mutable SpaceEvaluation scratch_;  // the aggregation space of the last choose()
+  Space current_ = Space::main;      // m* of the agent's current state
+  bool synced_ = false;              // Q mirrored from the learner since the last reset
 };
 
 }  // namespace subgoal

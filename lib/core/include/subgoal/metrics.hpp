@@ -26,13 +26,13 @@ struct GroundTruth {
 
 /// Scores of one detection at one tolerance.
 struct DetectionScore {
-  int detected = 0;         ///< number of detected cells
-  int correct = 0;          ///< detected cells within the tolerance of a ground-truth cell
-  int doorways_hit = 0;     ///< doorways with a detection within the tolerance
-  double precision = 0.0;   ///< correct / detected (0 when nothing is detected)
-  double recall = 0.0;      ///< doorways_hit / doorways (0 when the map has no doorway)
-  double f1 = 0.0;          ///< harmonic mean (0 when precision + recall = 0)
-  double path_recall = 0.0; ///< recall over shortest-path doorways only (0 when there are none)
+  int detected = 0;          ///< number of detected cells
+  int correct = 0;           ///< detected cells within the tolerance of a ground-truth cell
+  int doorways_hit = 0;      ///< doorways with a detection within the tolerance
+  double precision = 0.0;    ///< correct / detected (0 when nothing is detected)
+  double recall = 0.0;       ///< doorways_hit / doorways (0 when the map has no doorway)
+  double f1 = 0.0;           ///< harmonic mean (0 when precision + recall = 0)
+  double path_recall = 0.0;  ///< recall over shortest-path doorways only (0 when there are none)
 };
 
 /// Scores detected cells against the truth with Chebyshev tolerance `tolerance` (0 or 1 in the
@@ -45,8 +45,8 @@ bool hits_any_doorway(std::span<const Cell> detected, const GroundTruth& truth, 
 /// Detection latency: the first episode index (0-based) from which every later episode's detection
 /// contains a correct cell; std::nullopt when the last episode has none.
 /// `history[e]` holds the detected cells after episode e.
-std::optional<int> detection_latency(std::span<const std::vector<Cell>> history,
-                                     const GroundTruth& truth, int tolerance);
+std::optional<int> detection_latency(std::span<const std::vector<Cell>> history, const GroundTruth& truth,
+                                     int tolerance);
 
 /// Stability: the fraction of consecutive episode pairs whose subgoal sets differ (0 = never
 /// changes). 0 for fewer than two episodes.

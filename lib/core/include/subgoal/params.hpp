@@ -28,8 +28,7 @@ class ParamReader {
   /// true/false/1/0/yes/no.
   bool boolean(std::string_view key, bool fallback);
   /// One of `choices`.
-  std::string choice(std::string_view key, std::string_view fallback,
-                     std::span<const std::string_view> choices);
+  std::string choice(std::string_view key, std::string_view fallback, std::span<const std::string_view> choices);
   /// Throws ConfigError for any key that was never read (a misspelt parameter must not be ignored).
   void finish() const;
 

@@ -35,8 +35,8 @@ NmsMode parse_nms_mode(std::string_view name);
 /// Non-maximum suppression over a score map on grid cells; neighbourhood = Chebyshev radius
 /// `radius` in grid coordinates, walls ignored. `cells[s]` are the coordinates of state s; all
 /// must lie in [0, rows) x [0, cols). Returns subgoals sorted by state id. Complexity O(n r^2).
-SubgoalList non_maximum_suppression(std::span<const double> scores, std::span<const Cell> cells,
-                                    int rows, int cols, int radius, NmsMode mode = NmsMode::local_maximum);
+SubgoalList non_maximum_suppression(std::span<const double> scores, std::span<const Cell> cells, int rows, int cols,
+                                    int radius, NmsMode mode = NmsMode::local_maximum);
 
 /// Post-processing settings shared by all sources.
 struct PostprocessConfig {
@@ -53,7 +53,7 @@ struct Detection {
 };
 
 /// Otsu (scores <= t become 0) then NMS. With fewer than two distinct values: no subgoals.
-Detection detect_subgoals(std::span<const double> scores, std::span<const Cell> cells, int rows,
-                          int cols, const PostprocessConfig& config);
+Detection detect_subgoals(std::span<const double> scores, std::span<const Cell> cells, int rows, int cols,
+                          const PostprocessConfig& config);
 
 }  // namespace subgoal

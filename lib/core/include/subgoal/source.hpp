@@ -76,11 +76,17 @@ class SubgoalSource {
 
   // Loop-observer adapters, so a source can be passed straight to run_episode.
   template <class Learner>
-  void on_episode_begin(StateId s, const Learner& learner) { begin_episode(s, learner.view()); }
+  void on_episode_begin(StateId s, const Learner& learner) {
+    begin_episode(s, learner.view());
+  }
   template <class Learner>
-  void on_step(const Transition& t, const Learner& learner) { observe(t, learner.view()); }
+  void on_step(const Transition& t, const Learner& learner) {
+    observe(t, learner.view());
+  }
   template <class Summary, class Learner>
-  void on_episode_end(const Summary&, const Learner&) { end_episode(); }
+  void on_episode_end(const Summary&, const Learner&) {
+    end_episode();
+  }
 
  protected:
   /// The shared post-processing applied to a score map, for sources overriding `do_detect`.
@@ -103,8 +109,7 @@ class SubgoalSource {
 };
 
 /// Creates a source for an environment from its parameters. Throws ConfigError on bad parameters.
-using SourceFactory =
-    std::function<std::unique_ptr<SubgoalSource>(const SourceContext&, const ParamMap&)>;
+using SourceFactory = std::function<std::unique_ptr<SubgoalSource>(const SourceContext&, const ParamMap&)>;
 
 /// One row of the registry table.
 struct SourceInfo {

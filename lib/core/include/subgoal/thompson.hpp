@@ -29,8 +29,8 @@ void thompson_exact_unreduced(std::span<const double> lo, std::span<const double
 
 /// Monte-Carlo estimate of the same probabilities from `samples` joint draws (the test oracle;
 /// no clamp). Ties between draws split evenly.
-void thompson_monte_carlo(std::span<const double> lo, std::span<const double> hi, std::span<double> out,
-                          int samples, Rng& rng);
+void thompson_monte_carlo(std::span<const double> lo, std::span<const double> hi, std::span<double> out, int samples,
+                          Rng& rng);
 
 /// Interval half-width mu of eqs. 12-13 for n updates with sum S1 and sum of squares S2:
 /// sd = sqrt((n S2 - S1^2) / (n (n-1))) for n >= 2 (negative radicand -> 0), sd = 0 for n < 2;
@@ -43,7 +43,7 @@ inline double interval_half_width_from_log(double n, double s1, double s2, doubl
     const double radicand = (n * s2 - s1 * s1) / (n * (n - 1.0));  // eq. 13
     sd = radicand > 0.0 ? std::sqrt(radicand) : 0.0;
   }
-  const double inv_count = n == 0.0 ? 1.0 : 1.0 / n;  // n replaced by 1 where n = 0
+  const double inv_count = n == 0.0 ? 1.0 : 1.0 / n;                               // n replaced by 1 where n = 0
   return sd * std::sqrt(2.0 * log_term * inv_count) + 3.0 * log_term * inv_count;  // eq. 12
 }
 

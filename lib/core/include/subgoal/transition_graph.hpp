@@ -77,11 +77,11 @@ enum class GraphKind {
 /// which transitions arrived. An undirected graph stores each edge in both rows.
 struct CompactGraph {
   GraphKind kind = GraphKind::undirected;
-  std::vector<StateId> states;   ///< vertex -> state id (ascending)
-  std::vector<int> vertex_of;    ///< state id -> vertex, -1 for states never visited
-  std::vector<int> offsets;      ///< size num_vertices() + 1
-  std::vector<int> targets;      ///< neighbours, row by row
-  std::vector<double> weights;   ///< transition counts, parallel to `targets`
+  std::vector<StateId> states;  ///< vertex -> state id (ascending)
+  std::vector<int> vertex_of;   ///< state id -> vertex, -1 for states never visited
+  std::vector<int> offsets;     ///< size num_vertices() + 1
+  std::vector<int> targets;     ///< neighbours, row by row
+  std::vector<double> weights;  ///< transition counts, parallel to `targets`
 
   int num_vertices() const noexcept { return static_cast<int>(states.size()); }
   /// Number of stored arcs (an undirected edge counts twice).
@@ -108,8 +108,8 @@ struct WeightedEdge {
   StateId to = 0;
   double weight = 1.0;
 };
-CompactGraph make_compact_graph(int num_states, std::vector<StateId> states,
-                                std::span<const WeightedEdge> edges, GraphKind kind);
+CompactGraph make_compact_graph(int num_states, std::vector<StateId> states, std::span<const WeightedEdge> edges,
+                                GraphKind kind);
 
 /// Hop distances from the vertices in `sources` (multi-source BFS, arcs followed in their
 /// direction) - the one breadth-first search of the library. Vertices flagged in `blocked` (empty,

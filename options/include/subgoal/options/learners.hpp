@@ -110,7 +110,9 @@ class OptionLearner {
   /// Q(s, o).
   double q(StateId s, OptionId o) const noexcept { return q_[static_cast<std::size_t>(s * num_options_ + o)]; }
   /// Sets Q(s, o) (tests, warm starts).
-  void set_q(StateId s, OptionId o, double value) noexcept { q_[static_cast<std::size_t>(s * num_options_ + o)] = value; }
+  void set_q(StateId s, OptionId o, double value) noexcept {
+    q_[static_cast<std::size_t>(s * num_options_ + o)] = value;
+  }
   /// The option executing (the one that chose the last action), or `no_option`.
   OptionId current_option() const noexcept { return current_; }
   /// The option set, with the option policies as learned so far.
@@ -141,8 +143,8 @@ class OptionLearner {
   OptionLearnerConfig config_;
   int num_options_;
   std::vector<double> q_;
-  std::vector<OptionId> available_ids_;   // CSR: options available per state
-  std::vector<int> available_offsets_;    // num_states + 1
+  std::vector<OptionId> available_ids_;  // CSR: options available per state
+  std::vector<int> available_offsets_;   // num_states + 1
   OptionPolicyLearner policy_learner_;
   std::vector<long long> starts_;
   std::vector<OptionId> greedy_;
@@ -154,9 +156,9 @@ class OptionLearner {
   // The executing option and, for SMDP learners, its accumulators.
   OptionId current_ = no_option;
   StateId start_state_ = 0;
-  double accumulated_ = 0.0;   // R = sum_i gamma^i r_i
-  double weight_ = 1.0;        // gamma^k
-  int duration_ = 0;           // k
+  double accumulated_ = 0.0;  // R = sum_i gamma^i r_i
+  double weight_ = 1.0;       // gamma^k
+  int duration_ = 0;          // k
   // The decision `act(s')` made, committed by `learn`.
   bool first_act_ = true;
   bool pending_ = false;

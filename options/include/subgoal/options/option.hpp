@@ -42,8 +42,7 @@ class Option {
   /// beta = 0 inside it; the policy starts uniform over all actions (set it with
   /// `set_greedy_policy`, `OptionPolicyLearner` or `plan_option_policies`).
   /// Named "subgoal-<id>". Throws ConfigError for ids outside [0, num_states).
-  static Option to_subgoal(StateId subgoal, std::span<const StateId> initiation, int num_states,
-                           int num_actions);
+  static Option to_subgoal(StateId subgoal, std::span<const StateId> initiation, int num_states, int num_actions);
 
   /// Full control: `initiation` holds the initiation states (any order, duplicates ignored),
   /// `termination` beta(s) for every state, `policy` a row-major num_states x num_actions table
@@ -89,9 +88,7 @@ class Option {
   /// Intra-option consistency (Sutton, Precup & Singh 1999, section 5): the option could have
   /// taken `a` in s, i.e. s is in I and pi(a|s) > 0. For a greedy policy with ties every tied
   /// action is consistent.
-  bool consistent(StateId s, ActionId a) const noexcept {
-    return can_start(s) && probability(s, a) > 0.0;
-  }
+  bool consistent(StateId s, ActionId a) const noexcept { return can_start(s) && probability(s, a) > 0.0; }
   /// The actions with the largest pi(a|s) (the greedy action set), ascending.
   std::vector<ActionId> greedy_actions(StateId s) const;
 
@@ -162,9 +159,9 @@ enum class OptionEnd : std::uint8_t {
 
 /// The result of running an option to its end: what an SMDP update needs.
 struct OptionOutcome {
-  StateId next_state = 0;         ///< where the option left the agent
-  double discounted_return = 0;   ///< sum_{i<k} gamma^i r_i
-  int duration = 0;               ///< k, the number of primitive steps taken (>= 1)
+  StateId next_state = 0;        ///< where the option left the agent
+  double discounted_return = 0;  ///< sum_{i<k} gamma^i r_i
+  int duration = 0;              ///< k, the number of primitive steps taken (>= 1)
   OptionEnd ended_by = OptionEnd::option_terminated;
 };
 
@@ -176,12 +173,11 @@ struct OptionOutcome {
 /// Preconditions (checked, std::invalid_argument): option.can_start(s), max_steps >= 1,
 /// discount in [0, 1]. Complexity O(duration).
 template <TabularEnvironment Env>
-OptionOutcome execute_option(const Env& env, const Option& option, StateId s, Rng& rng,
-                             double discount, int max_steps);
+OptionOutcome execute_option(const Env& env, const Option& option, StateId s, Rng& rng, double discount, int max_steps);
 
 template <TabularEnvironment Env>
-OptionOutcome execute_option(const Env& env, const Option& option, StateId s, Rng& rng,
-                             double discount, int max_steps) {
+OptionOutcome execute_option(const Env& env, const Option& option, StateId s, Rng& rng, double discount,
+                             int max_steps) {
   if (s < 0 || s >= option.num_states() || !option.can_start(s))
     throw std::invalid_argument("execute_option: the option cannot start in state " + std::to_string(s));
   if (max_steps < 1) throw std::invalid_argument("execute_option: max_steps must be >= 1");

@@ -92,8 +92,7 @@ OptionPolicyLearner learn_option_policies(OptionSet& options, std::span<const Tr
 /// O(|I| A |outcomes|) per option.
 template <TabularModel Model>
 std::vector<std::vector<double>> plan_option_policies(const Model& model, OptionSet& options,
-                                                      const OptionPolicyConfig& config = {},
-                                                      double tolerance = 1e-12) {
+                                                      const OptionPolicyConfig& config = {}, double tolerance = 1e-12) {
   config.validate();
   if (model.num_states() != options.num_states() || model.num_actions() != options.num_actions())
     throw ConfigError("options", "the option set was built for another environment");
@@ -114,7 +113,8 @@ std::vector<std::vector<double>> plan_option_policies(const Model& model, Option
     auto backup = [&](StateId s, ActionId a) {
       double total = 0.0;
       for (const Outcome& out : outcomes[static_cast<std::size_t>(s * na + a)]) {
-        if (out.next_state == g) total += out.probability;
+        if (out.next_state == g)
+          total += out.probability;
         else if (!out.terminated && option.can_start(out.next_state))
           total += out.probability * gamma * v[static_cast<std::size_t>(out.next_state)];
       }
@@ -166,7 +166,8 @@ std::vector<double> option_policy_values(const Model& model, const Option& optio
         const double p = option.probability(s, a);
         if (p <= 0.0) continue;
         for (const Outcome& out : outcomes[static_cast<std::size_t>(s * na + a)]) {
-          if (out.next_state == g) total += p * out.probability;
+          if (out.next_state == g)
+            total += p * out.probability;
           else if (!out.terminated && option.can_start(out.next_state))
             total += p * out.probability * gamma * v[static_cast<std::size_t>(out.next_state)];
         }

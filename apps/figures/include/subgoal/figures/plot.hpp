@@ -93,12 +93,12 @@ std::vector<std::uint8_t> encode_png(const Image& image);
 
 /// The colours of a grid heatmap's overlays.
 struct HeatmapStyle {
-  Rgb wall{64, 64, 64};             ///< wall cells
-  Rgb goal = white;                 ///< the goal cell (its "G" is drawn in a contrasting colour)
-  Rgb ground_truth{230, 60, 20};    ///< cell outline
-  Rgb subgoal{80, 215, 255};        ///< dot fill
-  Rgb subgoal_border{20, 30, 60};   ///< dot rim
-  Rgb highlight{255, 80, 200};      ///< tint mixed into the cell colour
+  Rgb wall{64, 64, 64};            ///< wall cells
+  Rgb goal = white;                ///< the goal cell (its "G" is drawn in a contrasting colour)
+  Rgb ground_truth{230, 60, 20};   ///< cell outline
+  Rgb subgoal{80, 215, 255};       ///< dot fill
+  Rgb subgoal_border{20, 30, 60};  ///< dot rim
+  Rgb highlight{255, 80, 200};     ///< tint mixed into the cell colour
   double highlight_alpha = 0.45;
 };
 
@@ -119,7 +119,7 @@ struct GridHeatmap {
   /// Side of one cell in pixels, clamped to [1, 256]; shrunk (to no less than 1) so that the grid
   /// stays within 8192 px per side.
   int cell_pixels = 24;
-  bool colorbar = true;            ///< a colour bar with the min and max value
+  bool colorbar = true;  ///< a colour bar with the min and max value
   HeatmapStyle style{};
 };
 
@@ -129,13 +129,13 @@ struct GridHeatmap {
 /// with a colour bar, 12 gap + 14 bar + 4 + the wider of the min/max labels at scale 1) and
 /// 2m + rows*cell_pixels tall (plus the title band); the bar is as tall as the grid (at least 26).
 struct HeatmapLayout {
-  int width = 0;        ///< image size
+  int width = 0;  ///< image size
   int height = 0;
-  int grid_x = 0;       ///< top-left pixel of cell (0, 0)
+  int grid_x = 0;  ///< top-left pixel of cell (0, 0)
   int grid_y = 0;
-  int cell_pixels = 1;  ///< effective cell side
+  int cell_pixels = 1;    ///< effective cell side
   bool colorbar = false;  ///< whether a bar is drawn (false when no value is finite)
-  int bar_x = 0;        ///< top-left of the colour bar's gradient
+  int bar_x = 0;          ///< top-left of the colour bar's gradient
   int bar_y = 0;
   int bar_width = 0;
   int bar_height = 0;
@@ -160,14 +160,13 @@ Image render_grid_heatmap(const GridHeatmap& spec);
 /// panels centred in them, 10 px apart, 10 px margins); rows may be ragged. Labels are drawn at
 /// scale 2, the title in bold at scale 2 above the column labels; labels beyond the panel
 /// rows/columns are ignored. Throws subgoal::Error if the figure would exceed Image::max_side.
-Image compose_grid(const std::vector<std::vector<Image>>& panels,
-                   const std::vector<std::string>& row_labels = {},
+Image compose_grid(const std::vector<std::vector<Image>>& panels, const std::vector<std::string>& row_labels = {},
                    const std::vector<std::string>& column_labels = {}, const std::string& title = {});
 
 /// One line of a line plot, with an optional band (e.g. a 95% interval).
 /// Points whose x or y is not finite (or y <= 0 on a log axis) are skipped: the line breaks there.
 struct Series {
-  std::string label;       ///< legend entry; an empty label is left out of the legend
+  std::string label;  ///< legend entry; an empty label is left out of the legend
   /// Empty: x = 0, 1, 2, ...; otherwise the first min(x.size(), y.size()) points are drawn.
   std::vector<double> x;
   std::vector<double> y;
@@ -179,9 +178,9 @@ struct LinePlot {
   std::string x_label;
   std::string y_label;
   std::vector<Series> series;
-  int width = 640;         ///< image size in pixels (clamped to [1, Image::max_side])
+  int width = 640;  ///< image size in pixels (clamped to [1, Image::max_side])
   int height = 420;
-  bool log_y = false;      ///< a log10 y axis; values (and band ends) <= 0 are skipped
+  bool log_y = false;  ///< a log10 y axis; values (and band ends) <= 0 are skipped
   /// Scale of tick labels, axis labels and legend text; the title is one step larger.
   int text_scale = 1;
 };

@@ -11,8 +11,8 @@
 #include <functional>
 #include <optional>
 #include <span>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "subgoal/continuous/continuous_rooms.hpp"
@@ -49,16 +49,16 @@ struct ContinuousExperimentConfig {
   ContinuousRoomsConfig env{};
   DqnConfig dqn{};
   ContinuousDetectorConfig detector{};
-  int episodes = 50;                        ///< in [1, 100000]
-  int max_steps = 300;                      ///< time limit (truncation), in [1, 10^6]
-  int runs = 1;                             ///< in [1, 10000]
-  std::uint64_t seed = 1;                   ///< run r uses seed + r
+  int episodes = 50;                                 ///< in [1, 100000]
+  int max_steps = 300;                               ///< time limit (truncation), in [1, 10^6]
+  int runs = 1;                                      ///< in [1, 10000]
+  std::uint64_t seed = 1;                            ///< run r uses seed + r
   std::vector<int> checkpoints{10, 20, 30, 40, 50};  ///< episode counts, each in [1, episodes], sorted
-  double bin_size = 0.1;                    ///< heatmap / detection bin side, > 0
+  double bin_size = 0.1;                             ///< heatmap / detection bin side, > 0
   /// Radii (world units) around the doorway region for the concentration measure, each > 0.
   std::vector<double> radii{0.1, 0.2, 0.3};
-  PostprocessConfig postprocess{};          ///< Otsu + NMS on the binned map (radius in bins)
-  int threads = 0;                          ///< worker threads, in [0, 1024], 0 = all cores
+  PostprocessConfig postprocess{};  ///< Otsu + NMS on the binned map (radius in bins)
+  int threads = 0;                  ///< worker threads, in [0, 1024], 0 = all cores
   /// Throws ConfigError naming the parameter and its range (also validates the parts and the
   /// geometry).
   void validate() const;
@@ -73,13 +73,13 @@ struct Concentration {
 
 /// One run's state at a checkpoint (cumulative over episodes 1..episode).
 struct CheckpointResult {
-  int episode = 0;                 ///< number of episodes done
-  long long events = 0;            ///< model-change events so far
-  std::vector<double> binned;      ///< bins.size() model-change counts (row-major BinGrid cells)
-  std::vector<Cell> subgoals;      ///< detected bins (Otsu + NMS)
-  std::optional<double> threshold; ///< Otsu's t
-  DetectionScore exact;            ///< scored with tolerance 0 bins
-  DetectionScore near;             ///< scored with tolerance 1 bin
+  int episode = 0;                           ///< number of episodes done
+  long long events = 0;                      ///< model-change events so far
+  std::vector<double> binned;                ///< bins.size() model-change counts (row-major BinGrid cells)
+  std::vector<Cell> subgoals;                ///< detected bins (Otsu + NMS)
+  std::optional<double> threshold;           ///< Otsu's t
+  DetectionScore exact;                      ///< scored with tolerance 0 bins
+  DetectionScore near;                       ///< scored with tolerance 1 bin
   std::vector<Concentration> concentration;  ///< one per configured radius
 };
 
@@ -91,10 +91,10 @@ struct ContinuousRunResult {
   std::vector<double> epsilon;           ///< behaviour epsilon per episode
   std::vector<ModelChangeEvent> events;
   std::vector<CheckpointResult> checkpoints;
-  std::array<long long, 2> choices{};    ///< evaluations won by Main / Agg
-  long long steps = 0;                   ///< environment steps
+  std::array<long long, 2> choices{};  ///< evaluations won by Main / Agg
+  long long steps = 0;                 ///< environment steps
   long long gradient_steps = 0;
-  double seconds = 0.0;                  ///< wall-clock time of the run
+  double seconds = 0.0;  ///< wall-clock time of the run
 };
 
 /// Mean and 95% interval over runs at one checkpoint.
@@ -104,24 +104,24 @@ struct CheckpointSummary {
   std::vector<Interval> visit_share;  ///< per radius
   Interval events;
   Interval precision_exact, recall_exact, precision_near, recall_near;
-  Interval detected;                   ///< number of detected bins
-  std::vector<double> binned_total;    ///< model changes summed over runs
-  std::vector<Cell> subgoals_total;    ///< Otsu + NMS on the summed map
+  Interval detected;                 ///< number of detected bins
+  std::vector<double> binned_total;  ///< model changes summed over runs
+  std::vector<Cell> subgoals_total;  ///< Otsu + NMS on the summed map
 };
 
 /// The whole experiment.
 struct ContinuousReport {
   ContinuousExperimentConfig config;
   BinGrid bins;
-  std::vector<bool> free_bins;              ///< bins with free area (the detector's "states")
+  std::vector<bool> free_bins;                  ///< bins with free area (the detector's "states")
   std::vector<std::vector<Cell>> doorway_bins;  ///< per doorway, the bins overlapping it
-  std::vector<double> area_share;           ///< per radius: free area within it / free area
-  std::vector<ContinuousRunResult> runs;    ///< in run order
+  std::vector<double> area_share;               ///< per radius: free area within it / free area
+  std::vector<ContinuousRunResult> runs;        ///< in run order
   std::vector<CheckpointSummary> checkpoints;
-  std::vector<Interval> returns;            ///< per episode, over runs
-  std::vector<Interval> success;            ///< per episode: fraction of runs reaching the goal
-  std::vector<Interval> episode_steps;      ///< per episode
-  double seconds = 0.0;                     ///< wall-clock time of the whole experiment
+  std::vector<Interval> returns;        ///< per episode, over runs
+  std::vector<Interval> success;        ///< per episode: fraction of runs reaching the goal
+  std::vector<Interval> episode_steps;  ///< per episode
+  double seconds = 0.0;                 ///< wall-clock time of the whole experiment
 };
 
 /// Called with (episodes done, episodes total) over all runs; calls are serialised by the library,
@@ -137,8 +137,7 @@ std::vector<bool> free_bin_mask(const RoomsGeometry& geometry, const BinGrid& bi
 
 /// Otsu + NMS over the free bins of a binned map (the tabular detector's post-processing, bins as
 /// states). Returns the detected bins, in bin order, and the threshold.
-std::pair<std::vector<Cell>, std::optional<double>> detect_regions(std::span<const double> binned,
-                                                                   const BinGrid& bins,
+std::pair<std::vector<Cell>, std::optional<double>> detect_regions(std::span<const double> binned, const BinGrid& bins,
                                                                    const std::vector<bool>& free_bins,
                                                                    const PostprocessConfig& config);
 

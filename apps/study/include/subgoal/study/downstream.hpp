@@ -72,7 +72,7 @@ struct DownstreamConfig {
   /// Transfer tasks: the same room with these goal cells. When empty, `transfer_tasks` goals are
   /// chosen by `default_transfer_goals`.
   std::vector<Cell> transfer_goals;
-  int transfer_tasks = 2;  ///< in [0, 3]; used when `transfer_goals` is empty
+  int transfer_tasks = 2;                ///< in [0, 3]; used when `transfer_goals` is empty
   double near_optimal_tolerance = 0.10;  ///< "within 10%": in (0, 10]
   int near_optimal_window = 10;          ///< moving-average window of that test, in [1, episodes]
   std::uint64_t seed = 1;
@@ -84,7 +84,7 @@ struct DownstreamConfig {
 
 /// A training task: the room with a goal cell.
 struct TaskInfo {
-  std::string name;            ///< "detection" or "transfer-r<row>c<col>"
+  std::string name;  ///< "detection" or "transfer-r<row>c<col>"
   Cell goal;
   bool transfer = false;
   double optimal_steps = 0.0;  ///< `optimal_expected_steps` of the task
@@ -101,8 +101,8 @@ struct ConfigurationResult {
   Interval area;                           ///< `area_under_curve` over runs
   /// `episodes_to_near_optimal` over the runs that got there (NaN for the others, skipped).
   Interval episodes_to_near_optimal;
-  int runs_near_optimal = 0;   ///< how many runs got there
-  Interval final_steps;        ///< mean steps over the last `near_optimal_window` episodes, over runs
+  int runs_near_optimal = 0;  ///< how many runs got there
+  Interval final_steps;       ///< mean steps over the last `near_optimal_window` episodes, over runs
 };
 
 /// Everything a comparison measured.
@@ -135,8 +135,8 @@ using DownstreamProgress = ProgressCallback;
 /// learner index))`, the same for every configuration (common random numbers). Every job owns its
 /// generator and result slot, so results do not depend on `config.threads`.
 /// Throws ConfigError for a bad config or an unknown source name.
-DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& registry,
-                                const DownstreamConfig& config, const DownstreamProgress& progress = {});
+DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& registry, const DownstreamConfig& config,
+                                const DownstreamProgress& progress = {});
 
 /// The smallest expected number of steps from the start to the goal over all policies
 /// (stochastic shortest path: value iteration on `outcomes` with unit step cost, to 1e-10), from
@@ -157,7 +157,7 @@ double area_under_curve(std::span<const double> steps) noexcept;
 /// Episodes until within tolerance of the optimum: the smallest e (1-based episode count) such
 /// that the mean steps of episodes e-window+1 .. e is at most (1 + tolerance) * optimal;
 /// std::nullopt when no window qualifies. Precondition: window >= 1.
-std::optional<int> episodes_to_near_optimal(std::span<const double> steps, double optimal,
-                                            double tolerance, int window) noexcept;
+std::optional<int> episodes_to_near_optimal(std::span<const double> steps, double optimal, double tolerance,
+                                            int window) noexcept;
 
 }  // namespace subgoal::options

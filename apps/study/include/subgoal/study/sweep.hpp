@@ -53,27 +53,26 @@ struct MetricRow {
   int map_index = 0;
   int slip_index = 0;
   int source_index = 0;
-  int checkpoint = 0;  ///< 1-based episode
+  int checkpoint = 0;     ///< 1-based episode
   Interval precision[2];  ///< at tolerance 0 and 1
   Interval recall[2];
   Interval f1[2];
   Interval path_recall[2];
-  Interval detected;       ///< number of subgoals
-  Interval latency;        ///< tolerance 1, 1-based episode, over runs where a detection persists
+  Interval detected;             ///< number of subgoals
+  Interval latency;              ///< tolerance 1, 1-based episode, over runs where a detection persists
   double latency_defined = 0.0;  ///< fraction of runs where a correct detection persists to the checkpoint
-  Interval change_rate;    ///< how often the subgoal set changes between consecutive episodes
-  Interval hit;            ///< fraction of runs with a doorway hit (tolerance 1)
+  Interval change_rate;          ///< how often the subgoal set changes between consecutive episodes
+  Interval hit;                  ///< fraction of runs with a doorway hit (tolerance 1)
 };
 
 struct SweepResult {
-  std::vector<RunResult> runs;     ///< ordered by (map, slip, run)
-  std::vector<MetricRow> metrics;  ///< ordered by (map, slip, source, checkpoint)
-  std::vector<GroundTruth> truths; ///< per map
+  std::vector<RunResult> runs;      ///< ordered by (map, slip, run)
+  std::vector<MetricRow> metrics;   ///< ordered by (map, slip, source, checkpoint)
+  std::vector<GroundTruth> truths;  ///< per map
 };
 
 /// Runs the sweep. Sources are created from `registry` with SourceContext seed = the run's seed.
 /// Throws ConfigError for bad configuration (before any work starts).
-SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry,
-                      const ProgressCallback& progress = {});
+SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress = {});
 
 }  // namespace subgoal

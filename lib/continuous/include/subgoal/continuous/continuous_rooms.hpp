@@ -24,11 +24,11 @@ inline constexpr int num_moves = 4;
 
 /// Dynamics parameters; defaults are the paper's.
 struct ContinuousRoomsConfig {
-  double slip = 0.33;         ///< probability that an action fails, in [0, 1]
-  double step_length = 0.1;   ///< displacement per move, > 0 and below the arena's smaller side
+  double slip = 0.33;        ///< probability that an action fails, in [0, 1]
+  double step_length = 0.1;  ///< displacement per move, > 0 and below the arena's smaller side
   double step_reward = -1.0;
-  double goal_reward = 10.0;  ///< instead of step_reward, for the step entering the goal
-  double wall_reward = -10.0; ///< instead of step_reward, for a blocked move (the agent stays)
+  double goal_reward = 10.0;   ///< instead of step_reward, for the step entering the goal
+  double wall_reward = -10.0;  ///< instead of step_reward, for a blocked move (the agent stays)
   /// Throws ConfigError naming the parameter and its range (rewards must be finite).
   void validate() const;
 };
@@ -49,8 +49,7 @@ using ContinuousTransition = BasicTransition<Vec2>;
 /// validates the geometry and the configuration (ConfigError on bad input).
 class ContinuousRooms {
  public:
-  explicit ContinuousRooms(RoomsGeometry geometry = RoomsGeometry::two_rooms(),
-                           ContinuousRoomsConfig config = {});
+  explicit ContinuousRooms(RoomsGeometry geometry = RoomsGeometry::two_rooms(), ContinuousRoomsConfig config = {});
 
   int num_actions() const noexcept { return num_moves; }
   const RoomsGeometry& geometry() const noexcept { return geometry_; }

@@ -38,7 +38,7 @@ std::string_view loss_name(LossKind kind) noexcept;
 /// (the paper gives none for the continuous experiment) and are documented in docs/continuous.md.
 struct DqnConfig {
   std::vector<int> hidden{64, 64};  ///< hidden layer widths, each in [1, 4096], at least one layer
-  double dropout = 0.1;        ///< rate before every weight layer after the first, in [0, 0.9]
+  double dropout = 0.1;             ///< rate before every weight layer after the first, in [0, 0.9]
   /// Rate before the first weight layer, in [0, 0.9]. Default 0: with two inputs, dropping one
   /// coordinate moves the state onto the arena's centre line, which is not a belief about Q.
   double input_dropout = 0.0;
@@ -50,18 +50,18 @@ struct DqnConfig {
   /// per refresh (10 steps in 50 episodes, shorter than the 16-move shortest path); see
   /// docs/continuous.md for the measurement behind the default 5.
   int n_step = 5;
-  OptimizerConfig optimizer{}; ///< Adam, learning rate 1e-3
+  OptimizerConfig optimizer{};  ///< Adam, learning rate 1e-3
   LossKind loss = LossKind::huber;
-  double huber_delta = 1.0;    ///< > 0
-  int batch_size = 32;         ///< in [1, 4096]
-  int replay_capacity = 10000; ///< the paper's 10000, in [1, 10^7]
-  int learning_starts = 100;   ///< transitions stored before the first gradient step, >= 1
-  int train_every = 1;         ///< gradient step every k environment steps, >= 1
+  double huber_delta = 1.0;        ///< > 0
+  int batch_size = 32;             ///< in [1, 4096]
+  int replay_capacity = 10000;     ///< the paper's 10000, in [1, 10^7]
+  int learning_starts = 100;       ///< transitions stored before the first gradient step, >= 1
+  int train_every = 1;             ///< gradient step every k environment steps, >= 1
   int target_update_episodes = 5;  ///< copy online -> target every k episodes (the paper's 5), >= 1
-  double epsilon0 = 1.0;       ///< epsilon(e) = max(min_epsilon, epsilon0 exp(-epsilon_decay e)), in [0, 1]
-  double epsilon_decay = 0.1;  ///< >= 0 (0: constant epsilon)
-  double min_epsilon = 0.05;   ///< in [0, 1]
-  double index_cell_size = 0.1;  ///< cell side of the replay buffer's spatial index, > 0
+  double epsilon0 = 1.0;           ///< epsilon(e) = max(min_epsilon, epsilon0 exp(-epsilon_decay e)), in [0, 1]
+  double epsilon_decay = 0.1;      ///< >= 0 (0: constant epsilon)
+  double min_epsilon = 0.05;       ///< in [0, 1]
+  double index_cell_size = 0.1;    ///< cell side of the replay buffer's spatial index, > 0
   /// Throws ConfigError naming the parameter and its range.
   void validate() const;
   /// Epsilon for 0-based episode e.

@@ -37,15 +37,15 @@ namespace subgoal::continuous {
 
 /// Detector parameters.
 struct ContinuousDetectorConfig {
-  double alpha = 4.0;               ///< eqs. 6-7, > 0 (the paper's)
-  double beta = 7.0;                ///< eqs. 6-8, > 0 (the paper's)
+  double alpha = 4.0;  ///< eqs. 6-7, > 0 (the paper's)
+  double beta = 7.0;   ///< eqs. 6-8, > 0 (the paper's)
   /// L in world units, > 0. Default 0.2 = two moves, the counterpart of the grid rooms' L = 2 cells.
   double aggregation_radius = 0.2;
-  int neighbours = 8;               ///< K sampled points besides s, in [1, 256]
+  int neighbours = 8;  ///< K sampled points besides s, in [1, 256]
   /// "Near" for the replay-buffer counts, > 0. Default 0.1 = one move.
   double count_radius = 0.1;
-  int dropout_passes = 20;          ///< N (eq. 15), in [1, 4096]
-  double tie_tolerance = 1e-9;      ///< eq. 29, >= 0
+  int dropout_passes = 20;      ///< N (eq. 15), in [1, 4096]
+  double tie_tolerance = 1e-9;  ///< eq. 29, >= 0
   /// Throws ConfigError naming the parameter and its range.
   void validate() const;
 };
@@ -56,9 +56,8 @@ struct ContinuousDetectorConfig {
 /// space's evaluation at the same state (nullptr when evaluating the main space). `pi_ts` must be
 /// positive and sum to 1. Fills num_actions, q, pi_ts, log_pi_ts, pi_b, pi_star and free_energy of
 /// `out` (n and mu are left 0). O(|A|).
-void evaluate_space_given_pi_ts(std::span<const double> q, std::span<const double> pi_ts,
-                                const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
-                                SpaceEvaluation& out) noexcept;
+void evaluate_space_given_pi_ts(std::span<const double> q, std::span<const double> pi_ts, const SpaceEvaluation* main,
+                                double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept;
 
 /// Eq. 15: `samples` is actions x N (one column per dropout pass); out[a] = the fraction of
 /// columns whose maximum is attained by a (ties split the column evenly), then clamped below at
@@ -67,8 +66,8 @@ void dropout_thompson(const Matrix& samples, std::span<double> out) noexcept;
 
 /// One model change (eq. 14): the agent entered `position` and m* switched from `from` to `to`.
 struct ModelChangeEvent {
-  int episode = 0;   ///< 0-based episode index
-  int step = 0;      ///< 1-based step within the episode (the step that entered `position`)
+  int episode = 0;  ///< 0-based episode index
+  int step = 0;     ///< 1-based step within the episode (the step that entered `position`)
   Vec2 position;
   Space from = Space::main;
   Space to = Space::main;
@@ -82,8 +81,8 @@ struct Visit {
 
 /// Everything computed at one state (for tests and diagnostics).
 struct ContinuousEvaluation {
-  StateEvaluation spaces;          ///< main and aggregation spaces, and m*
-  std::vector<Vec2> points;        ///< phi(s): s first, then the K sampled neighbours
+  StateEvaluation spaces;                          ///< main and aggregation spaces, and m*
+  std::vector<Vec2> points;                        ///< phi(s): s first, then the K sampled neighbours
   std::vector<std::array<int, num_moves>> counts;  ///< n(p_k, a) from the replay buffer
 };
 

@@ -88,8 +88,8 @@ class Mlp {
 /// `group`. Layers with rate 0 get an empty matrix (no dropout, no draws). Draw order: for each
 /// layer, for each group, for each unit, one `rng.uniform()`. Writes into `masks` (reusing its
 /// storage). Preconditions: rates.size() == sizes.size() - 1, each rate in [0, 1).
-void draw_dropout_masks(std::span<const int> sizes, std::span<const double> rates, int columns, int group,
-                        Rng& rng, std::vector<Matrix>& masks);
+void draw_dropout_masks(std::span<const int> sizes, std::span<const double> rates, int columns, int group, Rng& rng,
+                        std::vector<Matrix>& masks);
 
 /// Which optimiser updates the network.
 enum class OptimizerKind {

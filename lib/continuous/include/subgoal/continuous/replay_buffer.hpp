@@ -82,9 +82,7 @@ class ReplayBuffer {
   /// The transition in slot i (0 <= i < size()).
   const StoredTransition& operator[](int i) const noexcept { return data_[static_cast<std::size_t>(i)]; }
   /// Per action, the stored transitions whose `state` lies within distance `radius` of p.
-  std::array<int, num_moves> action_counts_near(Vec2 p, double radius) const {
-    return index_.count_within(p, radius);
-  }
+  std::array<int, num_moves> action_counts_near(Vec2 p, double radius) const { return index_.count_within(p, radius); }
   /// Fills `out` with `count` slots drawn uniformly with replacement (`rng.below(size())` each).
   /// Precondition: size() >= 1.
   void sample(int count, Rng& rng, std::vector<int>& out) const;
