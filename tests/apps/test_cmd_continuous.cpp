@@ -140,7 +140,8 @@ TEST_CASE("continuous: bad arguments exit 2, name the parameter and the range, a
       args.insert(args.end(), extra.begin(), extra.end());
     }
     const Result r = run_cli(args);
-    INFO(parameter << ": " << r.err);
+    const std::string& name = parameter;  // doctest's INFO captures by reference: no structured binding
+    INFO(name << ": " << r.err);
     CHECK(r.code == 2);
     CHECK(r.err.find(parameter + ":") != std::string::npos);
     CHECK(r.err.find_first_of("[(") != std::string::npos);  // the allowed range or choices

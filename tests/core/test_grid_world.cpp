@@ -181,7 +181,8 @@ TEST_CASE("grid world: a single (s, a) sampled 200000 times matches its probabil
   const std::map<StateId, double> expect = {{id(m, 1, 2), 0.67 + 0.0825}, {s, 0.165}, {id(m, 2, 1), 0.0825}};
   CHECK(counts.size() == 3);
   for (const auto& [next, prob] : expect) {
-    CAPTURE(next);
+    const StateId next_state = next;  // CAPTURE captures by reference: not a structured binding
+    CAPTURE(next_state);
     const double f = static_cast<double>(counts[next]) / n;
     CHECK(std::fabs(f - prob) < 5 * std::sqrt(prob * (1 - prob) / n));
   }
@@ -291,8 +292,9 @@ TEST_CASE("grid world: teleport-rooms, entering (4,4) lands at (8,8)") {
   // From each of the four neighbours of (4,4), the move into it lands on (8,8) with a step reward.
   const std::pair<Cell, ActionId> entries[] = {{{3, 4}, 1}, {{5, 4}, 0}, {{4, 3}, 3}, {{4, 5}, 2}};
   for (const auto& [from, a] : entries) {
-    CAPTURE(from.row);
-    CAPTURE(from.col);
+    const Cell from_cell = from;  // CAPTURE captures by reference: not a structured binding
+    CAPTURE(from_cell.row);
+    CAPTURE(from_cell.col);
     const StepResult r = env.deterministic_step(id(m, from.row, from.col), a);
     CHECK(r.next_state == target);
     CHECK(r.reward == -1.0);
