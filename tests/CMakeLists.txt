@@ -8,7 +8,7 @@ include(doctest)
 add_library(subgoal_test_main STATIC test_main.cpp)
 target_link_libraries(subgoal_test_main PUBLIC doctest::doctest)
 
-# The golden reference run of an independent implementation (copied from shared/golden).
+# The golden reference run of an independent implementation (tests/golden/README.md).
 set(SUBGOAL_GOLDEN_DIR "${PROJECT_SOURCE_DIR}/tests/golden")
 
 function(subgoal_test_suite name)
