@@ -1,4 +1,4 @@
-// Behaviour, measured not assumed (issue 2, DESIGN.md "Schedules"): how often the free-energy
+// Behaviour, measured not assumed (issue 2, docs/specification.md "Schedules"): how often the free-energy
 // detector puts a subgoal within one cell of the 2-rooms doorway after episode 50, over seeds
 // 1..1000 at slip 0.33, under both schedule presets, beside the chance rate of as many uniformly
 // random non-goal free cells. The rates are pinned at what the library measured, with a tolerance
@@ -141,7 +141,7 @@ TEST_SUITE("slow") {
     // Measured with the library (seeds 1..1000, Release, one run each), December 2026:
     //   paper-literal: hit 0.380, doorway cell 0.037, chance 0.342, mean precision (tol 1) 0.068
     //   default:       hit 0.745, doorway cell 0.035, chance 0.380, mean precision (tol 1) 0.132
-    // (DESIGN.md's independent implementation: 38% vs chance 34%, 74.5% vs chance 38%, doorway
+    // (the golden run's independent implementation: 38% vs chance 34%, 74.5% vs chance 38%, doorway
     // cell < 4%, precision about 0.13.)
     report_and_pin("paper-literal", literal, 0.380, 0.037, 0.3419, 0.0684);
     report_and_pin("default", constant, 0.745, 0.035, 0.3804, 0.1315);

@@ -28,7 +28,7 @@ namespace {
 // Seven free cells in a row, ids 0..6 at columns 1..7; goal = 6. With L = 2, phi(k) = {k-1, k, k+1}.
 const char* corridor_text = "name corridor\n#########\n#S.....G#\n#########\n";
 
-// One space's evaluation written out from DESIGN.md, using the (separately tested) exact pi_TS.
+// One space's evaluation written out from docs/specification.md, using the (separately tested) exact pi_TS.
 SpaceEvaluation naive_space(const std::vector<ActionStats>& st, const double* main_ts, double eps,
                             const FreeEnergyConfig& cfg) {
   SpaceEvaluation out;

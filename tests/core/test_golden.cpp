@@ -1,5 +1,5 @@
-// Golden replay: with the reference random stream of DESIGN.md, the library reproduces the
-// independent implementation's run in shared/golden exactly (per-episode subgoals and Otsu
+// Golden replay: with the reference random stream of docs/specification.md, the library reproduces the
+// independent implementation's run in tests/golden exactly (per-episode subgoals and Otsu
 // thresholds, the final model-change map, the tables) and evaluates the golden tables to the
 // stated tolerances.
 #include <doctest/doctest.h>

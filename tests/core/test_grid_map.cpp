@@ -180,7 +180,7 @@ TEST_CASE("grid map: every built-in room parses with its cap, name, alias and gr
         CHECK(s != m.goal());
       }
     }
-    // Start top-left, goal bottom-right (DESIGN.md): the start is the first free cell, the goal
+    // Start top-left, goal bottom-right (docs/specification.md): the start is the first free cell, the goal
     // the cell closest to the bottom-right corner.
     CHECK(m.start() == 0);
     CHECK(m.cell(m.goal()).row == m.rows() - 2);

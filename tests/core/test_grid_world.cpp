@@ -20,7 +20,7 @@ namespace {
 
 constexpr double slips[] = {0.0, 0.1, 0.33, 0.5, 1.0};
 
-// Naive model of DESIGN.md's dynamics, from the map geometry alone: move one cell; a wall or the
+// Naive model of the dynamics in docs/specification.md, from the map geometry alone: move one cell; a wall or the
 // edge means stay with the wall reward; entering a teleport source lands on its target; entering
 // the goal gives the goal reward and terminates; action 4 is the transfer action (at its source
 // it jumps, elsewhere it is a no-op step).

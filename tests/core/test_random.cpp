@@ -1,4 +1,4 @@
-// random.hpp: the reference random stream of DESIGN.md (xoshiro256** seeded through splitmix64).
+// random.hpp: the reference random stream of docs/specification.md (xoshiro256** seeded through splitmix64).
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -45,7 +45,7 @@ struct NaiveXoshiro {
 
 }  // namespace
 
-TEST_CASE("random: the first three outputs of seed 1 are the ones DESIGN.md states") {
+TEST_CASE("random: the first three outputs of seed 1 are the ones the specification states") {
   Rng rng(1);
   CHECK(rng.next() == 12966619160104079557ULL);
   CHECK(rng.next() == 9600361134598540522ULL);

@@ -18,7 +18,7 @@ using subgoal::test::same_stream;
 
 namespace {
 
-// The reference draw order of DESIGN.md, written from the raw 64-bit outputs: u = uniform(); if
+// The reference draw order of docs/specification.md, written from the raw 64-bit outputs: u = uniform(); if
 // u < epsilon a random action (top two bits for 4 actions, floor(uniform() * n) otherwise); else
 // the greedy set in action order and, only when it has several members, G[floor(uniform() |G|)].
 ActionId reference_epsilon_greedy(const std::vector<double>& q, double epsilon, Rng& rng) {
@@ -458,7 +458,7 @@ TEST_CASE("episode loop: a terminal step passes no_action and draws no next acti
 }
 
 TEST_CASE("episode loop: SARSA through run_episode equals a hand-written replay of the reference stream") {
-  // Differential: the same episodes written out from DESIGN.md (draw order, dynamics, update),
+  // Differential: the same episodes written out from docs/specification.md (draw order, dynamics, update),
   // compared bit for bit with the library.
   const std::uint64_t seed = 2718;
   CAPTURE(seed);

@@ -128,7 +128,7 @@ ContinuousEvaluation ContinuousModelChanges::evaluate(Vec2 s, const Dqn& learner
     ev.spaces.main.n[a] = static_cast<double>(ev.counts[0][a]);
     for (int k = 0; k < k_points; ++k) ev.spaces.aggregation.n[a] += static_cast<double>(ev.counts[k][a]);
   }
-  // eq. 29 with the tolerance of DESIGN.md.
+  // eq. 29 with the tolerance of docs/specification.md.
   ev.spaces.best = ev.spaces.main.free_energy <= ev.spaces.aggregation.free_energy + config_.tie_tolerance
                        ? Space::main
                        : Space::aggregation;

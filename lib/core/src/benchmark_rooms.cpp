@@ -8,7 +8,7 @@
 namespace subgoal {
 namespace {
 
-// The 2-rooms map is shared/golden/two-rooms.map, the reference implementation's map.
+// The 2-rooms map is tests/golden/two-rooms.map, the reference implementation's map.
 constexpr std::string_view two_rooms = R"(name two-rooms-v1
 cap 100
 #############

@@ -352,7 +352,7 @@ Space FreeEnergySource::choose(StateId s, double epsilon) const noexcept {
   const SpaceEvaluation& main = main_evaluation(s, epsilon);
   SpaceEvaluation& agg = scratch_;  // reused: no per-step zeroing of the arrays
   aggregation_evaluation(s, main, epsilon, agg);
-  // eq. 29 with the tolerance of DESIGN.md: Main wins near-ties.
+  // eq. 29 with the tolerance of docs/specification.md: Main wins near-ties.
   return main.free_energy <= agg.free_energy + config_.tie_tolerance ? Space::main : Space::aggregation;
 }
 

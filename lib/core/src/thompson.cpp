@@ -115,7 +115,7 @@ void point_masses(const double* lo, const double* hi, double* p) noexcept {
   }
 }
 
-/// Clamp below at `thompson_floor` and renormalise (DESIGN.md).
+/// Clamp below at `thompson_floor` and renormalise (docs/specification.md, eq. 10).
 void clamp_and_normalise(const double* p, int n, double* out) noexcept {
   double total = 0.0;
   for (int i = 0; i < n; ++i) {

@@ -1,7 +1,7 @@
 #pragma once
 /// \file free_energy_variants.hpp
 /// Variants of the free-energy detector, registered beside the faithful `free-energy` (which
-/// stays exactly as DESIGN.md specifies). Each owns a FreeEnergySource, forwards the experience
+/// stays exactly as docs/specification.md specifies). Each owns a FreeEnergySource, forwards the experience
 /// to it unchanged and derives its scores from that source's model-change counts MC(s) (eq. 14)
 /// plus counts of its own - none re-implements the paper's maths. docs/sources/ explains, with
 /// measurements, why the faithful counts follow the visit distribution.

@@ -55,7 +55,7 @@ concept EpisodeObserver = requires(O& o, const L& learner, const BasicTransition
 
 /// Runs one episode of at most `max_steps` steps (`max_steps >= 1`) - the one episode loop of the
 /// library, for every environment and learner.
-/// Order per step (DESIGN.md, "Model changes"): choose a; step to s'; choose a' unless s' is
+/// Order per step (docs/specification.md, "Model changes"): choose a; step to s'; choose a' unless s' is
 /// terminal; learner update; observers. The first state is reported to observers before any step.
 /// The last allowed step is reported as `truncated` unless it terminated.
 template <EpisodicEnvironment Env, class Learner, class... Observers>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file free_energy.hpp
-/// The free-energy subgoal detector of the paper (Mesbah et al.), exactly as DESIGN.md
-/// "The free-energy detector, precisely" states it.
+/// The free-energy subgoal detector of the paper (Mesbah et al.), exactly as
+/// docs/specification.md "The free-energy detector" states it.
 
 #include <array>
 #include <vector>
@@ -10,7 +10,7 @@
 
 namespace subgoal {
 
-/// Detector parameters (defaults: the paper's alpha and beta; nu and L as DESIGN.md chooses).
+/// Detector parameters (defaults: the paper's alpha and beta; nu and L as docs/specification.md chooses).
 struct FreeEnergyConfig {
   double alpha = 4.0;             ///< eq. 6-7 inverse temperature of the KL to pi_B, > 0
   double beta = 7.0;              ///< eq. 6-8 weight of the KL to the main space, > 0

@@ -14,7 +14,7 @@ namespace subgoal {
 /// Where episodes start.
 enum class StartMode { map_start, random_corner };
 
-/// Dynamics parameters. Defaults are the paper's (DESIGN.md "Benchmark rooms").
+/// Dynamics parameters. Defaults are the paper's (docs/specification.md "Benchmark rooms").
 struct GridWorldConfig {
   /// Probability that an action fails; a failed action moves in a uniformly random one of the
   /// four directions (the intended one included). Range [0, 1].

@@ -1,6 +1,6 @@
 #pragma once
 /// \file metrics.hpp
-/// Detector metrics of DESIGN.md: precision, recall and F1 at a Chebyshev tolerance, recall over
+/// Detector metrics of docs/specification.md: precision, recall and F1 at a Chebyshev tolerance, recall over
 /// the doorways on a shortest start-goal path, detection latency and stability.
 
 #include <optional>

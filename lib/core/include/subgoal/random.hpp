@@ -1,6 +1,6 @@
 #pragma once
 /// \file random.hpp
-/// The reference random stream of DESIGN.md: xoshiro256** seeded through splitmix64.
+/// The reference random stream of docs/specification.md: xoshiro256** seeded through splitmix64.
 /// Every random draw in the library comes from an `Rng` passed by reference; there is no global one.
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file sarsa.hpp
-/// Tabular SARSA with epsilon-greedy behaviour and the schedule presets of DESIGN.md.
+/// Tabular SARSA with epsilon-greedy behaviour and the schedule presets of docs/specification.md.
 
 #include <functional>
 #include <span>

@@ -10,7 +10,7 @@
 
 namespace subgoal {
 
-/// Probability floor applied before renormalising (DESIGN.md).
+/// Probability floor applied before renormalising (docs/specification.md, eq. 10).
 inline constexpr double thompson_floor = 1e-12;
 
 /// Exact pi_TS for independent uniform beliefs. The integrand prod_{j!=i} F_j(x) is a polynomial

@@ -15,7 +15,7 @@ using ActionId = std::int32_t;
 /// "No action": the value of the next action at a terminal state.
 inline constexpr ActionId no_action = -1;
 
-/// The four moves, numbered as the reference random stream of DESIGN.md numbers them.
+/// The four moves, numbered as the reference random stream of docs/specification.md numbers them.
 enum class Direction : std::int8_t { up = 0, down = 1, left = 2, right = 3 };
 
 /// A grid cell in (row, column) coordinates; row 0 is the top row of the map text.

@@ -150,7 +150,7 @@ class OptionSet {
   std::vector<Option> options_;
 };
 
-/// How an option's execution ended (the three endings of DESIGN.md).
+/// How an option's execution ended (the three endings of docs/design.md).
 enum class OptionEnd : std::uint8_t {
   option_terminated,   ///< beta fired: the option's own termination
   episode_terminated,  ///< the task ended (goal reached): do not bootstrap
