@@ -2,7 +2,10 @@
 // built-in room: sizes, finiteness, reset() == fresh, determinism, bad ids, sorted subgoals.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
+#include <sstream>
 
 #include "helpers.hpp"
 #include "subgoal/baselines/register.hpp"
@@ -119,6 +122,43 @@ TEST_CASE("conformance: every source on every built-in room") {
       CHECK_THROWS_AS(fresh->observe({-1, 0, -1.0, 0, false, false}, view), std::out_of_range);
       CHECK_THROWS_AS(fresh->observe({0, map->num_actions(), -1.0, 0, false, false}, view), std::out_of_range);
       CHECK(same_bits(before, fresh->scores()));
+    }
+  }
+}
+
+TEST_CASE("conformance: only sources registered as reading the ground truth depend on it") {
+  const SourceRegistry registry = full_registry();
+  for (const char* room : {"two-rooms", "four-rooms", "teleport-rooms"}) {
+    INFO(room);
+    const auto map = std::make_shared<const GridMap>(load_benchmark_room(room));
+    // The same map without its ground truth: doorway marks become floor, no `bottleneck` lines
+    // (directives start with a lowercase letter, comments with ';', everything else is a grid row).
+    std::istringstream lines(map->to_text());
+    std::string text;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("bottleneck", 0) == 0) continue;
+      const bool grid_row = !line.empty() && !std::islower(static_cast<unsigned char>(line[0])) && line[0] != ';';
+      if (grid_row) std::replace(line.begin(), line.end(), 'D', '.');
+      text += line + "\n";
+    }
+    const auto blind = std::make_shared<const GridMap>(GridMap::parse(text, "blind"));
+    REQUIRE(blind->num_states() == map->num_states());
+    REQUIRE(blind->bottleneck_groups().empty());
+    REQUIRE_FALSE(map->bottleneck_groups().empty());
+    for (const SourceInfo& info : registry.entries()) {
+      INFO(info.name);
+      auto with_truth = registry.create(info.name, SourceContext{map, map->num_actions(), 5});
+      auto without = registry.create(info.name, SourceContext{blind, blind->num_actions(), 5});
+      SubgoalSource* a[] = {with_truth.get()};
+      SubgoalSource* b[] = {without.get()};
+      (void)run(GridWorld(map), a, 5, 4);
+      (void)run(GridWorld(blind), b, 5, 4);
+      const bool same =
+          same_bits(with_truth->scores(), without->scores()) && with_truth->subgoals() == without->subgoals();
+      if (info.reads_ground_truth)
+        CHECK_FALSE(same);
+      else
+        CHECK(same);
     }
   }
 }
