@@ -36,3 +36,8 @@ if(SUBGOAL_BUILD_APPS)
 endif()
 
 add_subdirectory(packaging)
+if(SUBGOAL_BUILD_APPS AND TARGET test_apps)
+  # The reliability tests also run the real binary (stdout to /dev/full, kill -9 of a sweep).
+  target_compile_definitions(test_apps PRIVATE SUBGOAL_CLI_BINARY="$<TARGET_FILE:subgoal>")
+  add_dependencies(test_apps subgoal)
+endif()

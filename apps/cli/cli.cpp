@@ -1,3 +1,5 @@
+#include <cerrno>
+#include <cstring>
 #include <exception>
 #include <ostream>
 
@@ -5,6 +7,7 @@
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
+#include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 
 namespace subgoal::cli {
@@ -18,6 +21,18 @@ const std::vector<Command>& commands() {
   return table;
 }
 
+namespace {
+/// A failed write to `out` (a full disk behind `> file`, a closed pipe) is a failure: exit 1.
+int checked_output(int code, std::ostream& out, std::ostream& err) {
+  errno = 0;
+  out.flush();
+  if (out) return code;
+  const int error = errno;  // the failed write(2) leaves its reason, e.g. ENOSPC
+  err << "error: cannot write to standard output: " << (error != 0 ? std::strerror(error) : "write failed") << "\n";
+  return 1;
+}
+}  // namespace
+
 int run(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   Streams streams{out, err, {}};
   for (int i = 1; i < argc; ++i) streams.argv.emplace_back(argv[i]);
@@ -30,6 +45,7 @@ int run(int argc, const char* const* argv, std::ostream& out, std::ostream& err)
     CLI::App* sub = app.add_subcommand(command.name, command.summary);
     actions.emplace_back(sub, command.setup(*sub, streams));
   }
+  add_strict_value_checks(app);  // finite reals, no negative unsigned values, no empty values
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     std::string names;
@@ -38,7 +54,7 @@ int run(int argc, const char* const* argv, std::ostream& out, std::ostream& err)
       names += (names.empty() ? "" : ", ") + command.name;
     }
     if (!known) {
-      err << "error: unknown command '" << argv[1] << "' (known: " << names << ")\n";
+      err << "error: unknown command '" << escape_for_message(argv[1]) << "' (known: " << names << ")\n";
       return 2;
     }
   }
@@ -64,22 +80,22 @@ int run(int argc, const char* const* argv, std::ostream& out, std::ostream& err)
       out << app.help();
       return 0;
     }
-    err << "error: " << e.what() << "\n";
+    err << "error: " << escape_for_message(e.what()) << "\n";
     return 2;
   }
   try {
     for (const auto& [sub, fn] : actions)
-      if (sub->parsed()) return fn();
+      if (sub->parsed()) return checked_output(fn(), out, err);
     err << "error: no subcommand given (see --help)\n";
     return 2;
   } catch (const ConfigError& e) {
-    err << "error: " << e.what() << "\n";
+    err << "error: " << escape_for_message(e.what()) << "\n";
     return 2;
   } catch (const ParseError& e) {
-    err << "error: " << e.what() << "\n";
+    err << "error: " << escape_for_message(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    err << "error: " << e.what() << "\n";
+    err << "error: " << escape_for_message(e.what()) << "\n";
     return 1;
   }
 }

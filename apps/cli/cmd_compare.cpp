@@ -6,14 +6,18 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "cli/checkpoint.hpp"
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
+#include "cli/output_set.hpp"
 #include "cli/result_json.hpp"
 #include "cli/run_options.hpp"
+#include "cli/validate.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/study/parallel.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -25,6 +29,7 @@ struct CompareOptions {
   std::string slips = "0,0.1,0.33,0.5";
   std::string checkpoints;
   bool save_history = false;
+  bool resume = false;
   RunOptions run;
 };
 
@@ -46,20 +51,59 @@ int run_compare(CompareOptions o, Streams& io) {
       if (std::find(canonical.begin(), canonical.end(), std::string(room.name)) != canonical.end())
         maps.push_back(std::make_shared<const GridMap>(load_benchmark_room(room.name)));
   }
-  for (const auto& file : o.map_files) maps.push_back(std::make_shared<const GridMap>(GridMap::load(file)));
+  for (const auto& file : o.map_files) maps.push_back(load_map_file(file));
+  check_map_names(maps);
   std::vector<std::string> all_names;
   for (const auto& e : all_sources().entries()) all_names.push_back(e.name);
   const auto sources = expand_list("sources", o.sources, all_names);
-  SweepConfig config = make_sweep(o.run, maps, sources, parse_real_list("slips", o.slips, 0.0, 1.0));
+  const std::vector<double> slips = parse_real_list("slips", o.slips, 0.0, 1.0);
+  require_unique_reals("slips", slips);  // a repeated level would be a duplicate row
+  SweepConfig config = make_sweep(o.run, maps, sources, slips);
   if (!o.checkpoints.empty())
     for (double c : parse_real_list("checkpoints", o.checkpoints, 1, config.run.episodes)) {
+      if (std::find(config.checkpoints.begin(), config.checkpoints.end(), static_cast<int>(c)) !=
+          config.checkpoints.end())
+        throw ConfigError("checkpoints", fmt::format("{} is listed twice (each value may appear once)", c));
       if (c != std::floor(c)) throw ConfigError("checkpoints", fmt::format("{} is not an episode number", c));
       config.checkpoints.push_back(static_cast<int>(c));
     }
   config.validate();
+  check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed);
+  if (o.resume && o.run.out.empty())
+    throw ConfigError("resume", "--resume needs --out DIR (the checkpoints live beside it)");
+  // The output folder is checked (and its staging folder made) before any work.
+  std::optional<OutputSet> output;
+  std::optional<Checkpoints> checkpoints;
+  if (!o.run.out.empty()) {
+    output.emplace(o.run.out);
+    checkpoints.emplace(
+        o.run.out,
+        nlohmann::json({{"command", "compare"}, {"config", sweep_to_json(config)}, {"version", library_version()}}),
+        o.resume);
+  }
 
   ProgressBar bar(io.err, "compare", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
-  const SweepResult result = run_sweep(config, all_sources(), [&](int done, int total) { bar.update(done, total); });
+  // Every run is stored as soon as it completes, so `--resume` after a kill redoes none of them.
+  const std::size_t total = sweep_task_count(config);
+  std::vector<RunResult> completed(total);
+  std::vector<std::size_t> missing;
+  for (std::size_t t = 0; t < total; ++t) {
+    const auto stored = checkpoints ? checkpoints->load(t) : std::nullopt;
+    if (stored)
+      completed[t] = run_result_from_json(*stored);
+    else
+      missing.push_back(t);
+  }
+  study::ProgressReporter reporter(static_cast<long long>(total),
+                                   [&](long long done, long long all) { bar.update(done, all); });
+  reporter.add(static_cast<long long>(total - missing.size()));
+  study::for_each_run(missing.size(), config.threads, [&](std::size_t i) {
+    const std::size_t t = missing[i];
+    completed[t] = run_sweep_task(config, all_sources(), t);
+    if (checkpoints) checkpoints->save(t, run_result_to_json(completed[t]));
+    reporter.add(1);
+  });
+  const SweepResult result = score_sweep(config, std::move(completed));
   bar.finish();
 
   // The table: one row per (room, slip, source) at the last checkpoint.
@@ -102,28 +146,37 @@ int run_compare(CompareOptions o, Streams& io) {
   for (const RunResult& run : result.runs) runs.push_back(run_json(config, run, o.save_history));
   doc["runs"] = std::move(runs);
 
-  if (!o.run.out.empty()) {
-    ensure_directory(o.run.out);
+  int code = 0;
+  if (output) {
+    // Results first, figures after: a figure that cannot be drawn loses nothing else.
+    output->write("results.json", doc.dump(1) + "\n");
+    output->write("results.csv", format_csv(csv));
+    output->write("manifest.json",
+                  make_manifest("compare", argv_without_resume(io.argv), sweep_to_json(config)).dump(1) + "\n");
     // A figure grid per room and slip (the paper's Figure 9): rows = sources, columns = the scaled
     // score map and the detected subgoals, for run 0.
+    std::vector<std::string> names;
+    for (const auto& map : config.maps) names.push_back(map->name());
+    const std::vector<std::string> stems = unique_file_stems(names);
     for (std::size_t m = 0; m < config.maps.size(); ++m) {
       for (std::size_t p = 0; p < config.slips.size(); ++p) {
         const RunResult& run = result.runs[(m * config.slips.size() + p) * static_cast<std::size_t>(config.runs)];
-        std::vector<std::vector<plot::Image>> panels;
-        for (std::size_t k = 0; k < sources.size(); ++k) {
-          const auto& subgoals = run.history[k].back().subgoals;
-          panels.push_back({render_score_map(*config.maps[m], run.final_scores[k], {}, "", true, 14),
-                            render_score_map(*config.maps[m], run.final_scores[k], subgoals, "", false, 14)});
-        }
-        const std::string title = fmt::format("{}, p = {}, episode {}, run 0 (seed {})", config.maps[m]->name(),
-                                              slip_label(config.slips[p]), config.run.episodes, run.seed);
-        write_png(plot::compose_grid(panels, sources, {"scaled score", "detected subgoals"}, title),
-                  fmt::format("{}/figure-{}-p{}.png", o.run.out, config.maps[m]->name(), slip_label(config.slips[p])));
+        output->write_figure(fmt::format("figure-{}-p{}.png", stems[m], slip_label(config.slips[p])), [&] {
+          std::vector<std::vector<plot::Image>> panels;
+          for (std::size_t k = 0; k < sources.size(); ++k) {
+            const auto& subgoals = run.history[k].back().subgoals;
+            panels.push_back({render_score_map(*config.maps[m], run.final_scores[k], {}, "", true, 14),
+                              render_score_map(*config.maps[m], run.final_scores[k], subgoals, "", false, 14)});
+          }
+          const std::string title = fmt::format("{}, p = {}, episode {}, run 0 (seed {})", config.maps[m]->name(),
+                                                slip_label(config.slips[p]), config.run.episodes, run.seed);
+          return plot::compose_grid(panels, sources, {"scaled score", "detected subgoals"}, title);
+        });
       }
     }
-    write_json(o.run.out + "/results.json", doc);
-    write_file_atomically(o.run.out + "/results.csv", format_csv(csv));
-    write_json(o.run.out + "/manifest.json", make_manifest("compare", io.argv, sweep_to_json(config)));
+    output->commit();
+    checkpoints->remove();
+    code = report_figure_failures(*output, io.err);
   }
 
   if (o.run.format == "json") {
@@ -139,9 +192,9 @@ int run_compare(CompareOptions o, Streams& io) {
     io.out << format_table(table);
     if (!o.run.out.empty())
       io.out << fmt::format("wrote {}/results.json, results.csv, manifest.json and {} figures\n", o.run.out,
-                            config.maps.size() * config.slips.size());
+                            config.maps.size() * config.slips.size() - output->figure_failures().size());
   }
-  return 0;
+  return code;
 }
 
 }  // namespace
@@ -161,6 +214,8 @@ Command make_compare_command() {
                            "comma-separated episodes at which to score (default: the last)");
             sub.add_flag("--save-history", o->save_history,
                          "also store every run's subgoals after every episode in results.json");
+            sub.add_flag("--resume", o->resume,
+                         "continue a killed run with the same arguments: completed runs are loaded, not redone");
             add_run_options(sub, o->run);
             return [o, &io]() { return run_compare(*o, io); };
           }};

@@ -13,7 +13,9 @@
 
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
+#include "cli/output_set.hpp"
 #include "cli/result_json.hpp"
+#include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/study/continuous_experiment.hpp"
@@ -296,6 +298,7 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
       c.checkpoints = parse_int_list("checkpoints", o.checkpoints, 1, 100000);
     }
     c.radii = parse_real_list("radii", o.radii, 1e-9, 1e9);
+    require_unique_reals("radii", c.radii);
     if (!o.geometry.empty()) {
       nlohmann::json doc;
       try {
@@ -311,6 +314,8 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   } catch (const ConfigError& e) {
     rethrow_as_flag(e);
   }
+  std::optional<OutputSet> output;  // the output folder is checked before any work
+  if (!o.out.empty()) output.emplace(o.out);
 
   ProgressBar bar(io.err, "continuous", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
   const ContinuousReport rep =
@@ -321,35 +326,41 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   long long steps = 0;
   for (const ContinuousRunResult& run : rep.runs) steps += run.steps;
 
-  if (!o.out.empty()) {
-    ensure_directory(o.out);
-    std::vector<plot::Image> panels;
+  int code = 0;
+  if (output) {
+    // Results first, figures after: a figure that cannot be drawn loses nothing else.
+    output->write("continuous.json", doc.dump(1) + "\n");
+    output->write("events.csv", events_csv(rep));
+    output->write("manifest.json", make_manifest("continuous", o.argv, config_json(c)).dump(1) + "\n");
     for (const CheckpointSummary& cs : rep.checkpoints) {
       const std::string title = rep.runs.size() == 1
                                     ? fmt::format("model changes, episode {} (seed {})", cs.episode, c.seed)
                                     : fmt::format("model changes, episode {} ({} runs)", cs.episode, rep.runs.size());
-      write_png(render_binned_map(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total, title),
-                fmt::format("{}/model-changes-ep{}.png", o.out, cs.episode));
-      panels.push_back(render_binned_map(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total,
-                                         fmt::format("episode {}", cs.episode)));
+      output->write_figure(fmt::format("model-changes-ep{}.png", cs.episode), [&] {
+        return render_binned_map(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total, title);
+      });
     }
-    write_png(plot::compose_grid({panels}, {}, {},
-                                 fmt::format("{}: model changes (red) and detected regions (dots), slip {}",
-                                             c.geometry.name, c.env.slip)),
-              o.out + "/model-changes.png");
-    write_png(learning_curve(rep), o.out + "/learning-curve.png");
-    write_file_atomically(o.out + "/events.csv", events_csv(rep));
-    write_json(o.out + "/continuous.json", doc);
-    write_json(o.out + "/manifest.json", make_manifest("continuous", o.argv, config_json(c)));
+    output->write_figure("model-changes.png", [&] {
+      std::vector<plot::Image> panels;
+      for (const CheckpointSummary& cs : rep.checkpoints)
+        panels.push_back(render_binned_map(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total,
+                                           fmt::format("episode {}", cs.episode)));
+      return plot::compose_grid(
+          {panels}, {}, {},
+          fmt::format("{}: model changes (red) and detected regions (dots), slip {}", c.geometry.name, c.env.slip));
+    });
+    output->write_figure("learning-curve.png", [&] { return learning_curve(rep); });
+    output->commit();
+    code = report_figure_failures(*output, io.err);
   }
 
   if (o.format == "json") {
     io.out << doc.dump(1) << "\n";
-    return 0;
+    return code;
   }
   if (o.format == "csv") {
     io.out << format_csv(concentration_rows(rep));
-    return 0;
+    return code;
   }
   io.out << fmt::format("{} (slip {}, {} episodes of at most {} steps, {} run{}, seed {})\n", c.geometry.name,
                         c.env.slip, c.episodes, c.max_steps, c.runs, c.runs == 1 ? "" : "s", c.seed);
@@ -384,7 +395,7 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   if (!o.out.empty())
     io.out << fmt::format(
         "wrote {}/continuous.json, manifest.json, events.csv, model-changes*.png, learning-curve.png\n", o.out);
-  return 0;
+  return code;
 }
 
 }  // namespace

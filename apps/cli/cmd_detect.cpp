@@ -9,8 +9,11 @@
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
+#include "cli/npy.hpp"
+#include "cli/output_set.hpp"
 #include "cli/result_json.hpp"
 #include "cli/run_options.hpp"
+#include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
 
@@ -22,6 +25,7 @@ struct DetectOptions {
   std::string map;
   std::string source = "free-energy";
   double slip = 0.33;
+  std::string states = "npy";
   RunOptions run;
   std::vector<std::string> argv;
 };
@@ -37,6 +41,12 @@ int run_detect(const DetectOptions& o, Streams& io) {
   const auto sources = expand_list("source", o.source, source_names());
   require_in_range("slip", o.slip, 0.0, 1.0);
   SweepConfig config = make_sweep(o.run, {map}, sources, {o.slip});
+  if (o.states != "npy" && o.states != "json")
+    throw ConfigError("states", fmt::format("'{}' is not allowed (allowed: npy, json)", escape_for_message(o.states)));
+  const bool states_in_json = o.states == "json";
+  check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed);
+  std::optional<OutputSet> output;  // the output folder is checked before any work
+  if (!o.run.out.empty()) output.emplace(o.run.out);
 
   ProgressBar bar(io.err, "detect", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
   const long long total_episodes = static_cast<long long>(config.runs) * config.run.episodes;
@@ -47,16 +57,30 @@ int run_detect(const DetectOptions& o, Streams& io) {
 
   const GroundTruth& truth = result.truths.front();
   nlohmann::json doc = {{"command", "detect"}, {"config", sweep_to_json(config)}};
-  doc["coords"] = nlohmann::json::array();
-  for (StateId s = 0; s < map->num_states(); ++s) doc["coords"].push_back({map->cell(s).row, map->cell(s).col});
+  // Per-state arrays: inline with --states json, else in .npy sidecars (docs/result-format.md).
+  const std::vector<std::string> source_stems = unique_file_stems(sources);
+  const auto n = static_cast<std::size_t>(map->num_states());
+  if (states_in_json) {
+    doc["coords"] = nlohmann::json::array();
+    for (StateId s = 0; s < map->num_states(); ++s) doc["coords"].push_back({map->cell(s).row, map->cell(s).col});
+  } else {
+    doc["coords"] = {{"file", "coords.npy"}, {"dtype", "int32"}, {"shape", {n, 2}}, {"columns", {"row", "col"}}};
+  }
   doc["ground_truth"] = nlohmann::json::array();
   for (const auto& group : map->bottleneck_groups()) doc["ground_truth"].push_back(cells_json(*map, group));
   doc["runs"] = nlohmann::json::array();
   std::vector<std::vector<std::string>> csv = {
       {"source", "run", "seed", "tolerance", "detected", "correct", "precision", "recall", "f1", "path_recall"}};
   for (const RunResult& run : result.runs) {
-    nlohmann::json rj = run_json(config, run);
+    nlohmann::json rj = run_json(config, run, true, states_in_json);
     for (std::size_t k = 0; k < sources.size(); ++k) {
+      if (!states_in_json) {
+        nlohmann::json& entry = rj["sources"][sources[k]];
+        entry["scores"] = {{"file", fmt::format("scores-{}.npy", source_stems[k])}, {"row", run.run}};
+        for (const NamedMap& d : run.diagnostics[k])
+          entry["diagnostics"][d.name] = {
+              {"file", fmt::format("diagnostics-{}-{}.npy", source_stems[k], file_stem(d.name))}, {"row", run.run}};
+      }
       std::vector<Cell> cells;
       for (StateId s : run.history[k].back().subgoals) cells.push_back(map->cell(s));
       nlohmann::json metrics = nlohmann::json::object();
@@ -77,37 +101,66 @@ int run_detect(const DetectOptions& o, Streams& io) {
   doc["summary"] = nlohmann::json::array();
   for (const MetricRow& row : result.metrics) doc["summary"].push_back(metric_json(config, row));
 
-  // Files: everything is computed; now write, each file atomically.
-  if (!o.run.out.empty()) {
-    ensure_directory(o.run.out);
-    for (std::size_t k = 0; k < sources.size(); ++k) {
-      const RunResult& first = result.runs.front();
-      write_png(render_score_map(*map, first.final_scores[k], first.history[k].back().subgoals,
-                                 fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map->name(), o.slip,
-                                             config.run.episodes, first.seed)),
-                fmt::format("{}/heatmap-{}.png", o.run.out, sources[k]));
-      if (result.runs.size() > 1) {
-        std::vector<double> mean(static_cast<std::size_t>(map->num_states()), 0.0);
+  // Files: everything is computed; results first, then the sidecars and the figures, committed as a whole.
+  int code = 0;
+  if (output) {
+    output->write("result.json", doc.dump(1) + "\n");
+    output->write("manifest.json", make_manifest("detect", o.argv, sweep_to_json(config)).dump(1) + "\n");
+    if (!states_in_json) {
+      std::vector<std::int32_t> coords;
+      coords.reserve(2 * n);
+      for (StateId s = 0; s < map->num_states(); ++s) {
+        coords.push_back(map->cell(s).row);
+        coords.push_back(map->cell(s).col);
+      }
+      output->write("coords.npy", npy_int32(coords, {n, 2}));
+      const std::size_t runs = result.runs.size();
+      std::vector<double> table;
+      for (std::size_t k = 0; k < sources.size(); ++k) {
+        table.clear();
         for (const RunResult& run : result.runs)
-          for (std::size_t s = 0; s < mean.size(); ++s)
-            mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
-        write_png(render_score_map(
-                      *map, mean, {},
-                      fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(), result.runs.size())),
-                  fmt::format("{}/heatmap-{}-mean.png", o.run.out, sources[k]));
+          table.insert(table.end(), run.final_scores[k].begin(), run.final_scores[k].end());
+        output->write(fmt::format("scores-{}.npy", source_stems[k]), npy_float64(table, {runs, n}));
+        for (std::size_t d = 0; d < result.runs.front().diagnostics[k].size(); ++d) {
+          table.clear();
+          for (const RunResult& run : result.runs)
+            table.insert(table.end(), run.diagnostics[k][d].values.begin(), run.diagnostics[k][d].values.end());
+          const std::string& name = result.runs.front().diagnostics[k][d].name;
+          output->write(fmt::format("diagnostics-{}-{}.npy", source_stems[k], file_stem(name)),
+                        npy_float64(table, {runs, table.size() / runs}));
+        }
       }
     }
-    write_json(o.run.out + "/result.json", doc);
-    write_json(o.run.out + "/manifest.json", make_manifest("detect", o.argv, sweep_to_json(config)));
+    for (std::size_t k = 0; k < sources.size(); ++k) {
+      const RunResult& first = result.runs.front();
+      output->write_figure(fmt::format("heatmap-{}.png", source_stems[k]), [&] {
+        return render_score_map(*map, first.final_scores[k], first.history[k].back().subgoals,
+                                fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map->name(), o.slip,
+                                            config.run.episodes, first.seed));
+      });
+      if (result.runs.size() > 1) {
+        output->write_figure(fmt::format("heatmap-{}-mean.png", source_stems[k]), [&] {
+          std::vector<double> mean(n, 0.0);
+          for (const RunResult& run : result.runs)
+            for (std::size_t s = 0; s < mean.size(); ++s)
+              mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
+          return render_score_map(
+              *map, mean, {},
+              fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(), result.runs.size()));
+        });
+      }
+    }
+    output->commit();
+    code = report_figure_failures(*output, io.err);
   }
 
   if (o.run.format == "json") {
     io.out << doc.dump(1) << "\n";
-    return 0;
+    return code;
   }
   if (o.run.format == "csv") {
     io.out << format_csv(csv);
-    return 0;
+    return code;
   }
   for (std::size_t k = 0; k < sources.size(); ++k) {
     io.out << fmt::format("{} on {} (p = {}, {} episodes, {} run{}, seed {}, schedule {})\n", sources[k], map->name(),
@@ -145,8 +198,10 @@ int run_detect(const DetectOptions& o, Streams& io) {
     }
     io.out << format_table(evolution) << "\n";
   }
-  if (!o.run.out.empty()) io.out << fmt::format("wrote {}/result.json, manifest.json and heatmaps\n", o.run.out);
-  return 0;
+  if (!o.run.out.empty())
+    io.out << fmt::format("wrote {}/result.json, manifest.json, {}heatmaps\n", o.run.out,
+                          states_in_json ? "" : "per-state .npy files and ");
+  return code;
 }
 
 }  // namespace
@@ -160,6 +215,9 @@ Command make_detect_command() {
         sub.add_option("--map", o->map, "map file (format: docs/map-format.md)");
         sub.add_option("--source", o->source, "source name, or a comma-separated list, or all")->capture_default_str();
         sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
+        sub.add_option("--states", o->states,
+                       "per-state arrays (scores, diagnostics, coordinates): npy (sidecar files) or json (inline)")
+            ->capture_default_str();
         add_run_options(sub, o->run);
         return [o, &io]() {
           o->argv = io.argv;

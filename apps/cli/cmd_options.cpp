@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/common.hpp"
+#include "cli/output_set.hpp"
 #include "cli/result_json.hpp"
+#include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/experiment.hpp"
 #include "subgoal/figures/plot.hpp"
@@ -32,27 +34,7 @@ std::vector<std::string> registered_sources() {
 
 std::map<std::string, ParamMap, std::less<>> source_params(const std::vector<std::string>& settings,
                                                            const std::vector<std::string>& sources) {
-  std::map<std::string, ParamMap, std::less<>> out;
-  for (const std::string& text : settings) {
-    const auto eq = text.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw ConfigError("param", fmt::format("'{}' is not of the form SOURCE.KEY=VALUE", text));
-    std::string key = text.substr(0, eq);
-    std::string source;
-    for (const std::string& s : sources)  // the longest source name followed by '.' selects the source
-      if (key.size() > s.size() + 1 && key.compare(0, s.size(), s) == 0 && key[s.size()] == '.' &&
-          s.size() > source.size())
-        source = s;
-    if (source.empty()) {
-      if (sources.size() != 1)
-        throw ConfigError("param", fmt::format("'{}': name one of the sources that run (SOURCE.KEY=VALUE)", text));
-      source = sources.front();
-    } else {
-      key = key.substr(source.size() + 1);
-    }
-    out[source][key] = text.substr(eq + 1);
-  }
-  return out;
+  return parse_source_params(settings, sources, registered_sources());
 }
 
 }  // namespace options_detail
@@ -136,6 +118,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   const PolicyMode policy = parse_policy_mode(o.policy);
   const OptionPolicyConfig policy_config;
   const auto params = options_detail::source_params(o.params, sources);
+  OutputSet output(o.out);  // the output folder is checked before any work
 
   const GridWorld env(map, world);
   ExperienceRecorder recorder(env.num_states());
@@ -189,14 +172,14 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
                            {"replay_passes", policy_config.replay_passes}};
   for (const auto& [name, p] : params)
     for (const auto& [key, value] : p) config["source_params"][name][key] = value;
-  ensure_directory(o.out);
   nlohmann::json summary = nlohmann::json::array();
+  std::vector<std::pair<std::string, std::function<plot::Image()>>> figures;
   std::vector<std::vector<std::string>> rows = {{"source", "subgoals", "options", "skipped (goal)",
                                                  "skipped (unreached)", "mean |I|", "policy value vs planned"}};
   for (const Built& b : all) {
     const OptionSet& set = b.options.options;
-    save_options(fmt::format("{}/options-{}.json", o.out, b.label), set, *map);
-    ensure_directory(fmt::format("{}/{}", o.out, b.label));
+    save_options(output.path(fmt::format("options-{}.json", b.label)), set, *map);
+    output.make_folder(b.label);
     double size = 0.0, ratio = 0.0;
     int counted = 0;
     nlohmann::json list = nlohmann::json::array();
@@ -213,10 +196,11 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
       ++counted;
       const Cell g = map->cell(option.subgoal());
       const std::string png = fmt::format("{}/option-{}-r{}c{}.png", b.label, i, g.row, g.col);
-      plot::write_png(render_option(*map, option, b.values[i],
-                                    fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row, g.col,
-                                                option.initiation_set().size())),
-                      o.out + "/" + png);
+      figures.push_back({png, [&map, &option, &b, i, g] {
+                           return render_option(*map, option, b.values[i],
+                                                fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row, g.col,
+                                                            option.initiation_set().size()));
+                         }});
       list.push_back({{"name", option.name()},
                       {"subgoal", {g.row, g.col}},
                       {"initiation_size", option.initiation_set().size()},
@@ -236,12 +220,16 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
                     counted ? fmt::format("{:.0f}%", 100.0 * ratio / counted) : "-"});
   }
   const nlohmann::json doc = {{"command", "options"}, {"config", config}, {"sources", summary}};
-  write_json(o.out + "/options.json", doc);
-  write_json(o.out + "/manifest.json", make_manifest("options", o.argv, config));
+  output.write("options.json", doc.dump(1) + "\n");
+  output.write("manifest.json", make_manifest("options", o.argv, config).dump(1) + "\n");
+  // Figures after the results, so a figure that cannot be drawn loses nothing else.
+  for (const auto& [name, draw] : figures) output.write_figure(name, draw);
+  output.commit();
+  const int code = report_figure_failures(output, io.err);
 
   if (o.format == "json") {
     io.out << doc.dump(1) << "\n";
-    return 0;
+    return code;
   }
   io.out << fmt::format("options on {} after {} detection episodes (seed {}, p = {}, initiation {}, policies {})\n",
                         map->name(), o.episodes, o.seed, o.slip, o.initiation, o.policy);
@@ -249,7 +237,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   io.out << fmt::format(
       "wrote {}/options-<source>.json, one PNG per option in {}/<source>/, options.json, manifest.json\n", o.out,
       o.out);
-  return 0;
+  return code;
 }
 
 }  // namespace

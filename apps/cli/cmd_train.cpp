@@ -11,9 +11,12 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli/checkpoint.hpp"
 #include "cli/cmd_options.hpp"
 #include "cli/common.hpp"
+#include "cli/output_set.hpp"
 #include "cli/result_json.hpp"
+#include "cli/validate.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/figures/plot.hpp"
@@ -68,6 +71,7 @@ struct TrainOptions {
   std::string format = "table";
   bool progress = false;
   bool no_progress = false;
+  bool resume = false;
   std::vector<std::string> argv;
 };
 
@@ -84,6 +88,10 @@ std::vector<Cell> parse_cells(const std::string& text) {
     if (!(cell >> c.row >> comma >> c.col) || comma != ',' || !cell.eof())
       throw ConfigError("transfer-goals",
                         fmt::format("'{}' is not a cell ROW,COL (the list reads ROW,COL;ROW,COL)", item));
+    for (const Cell other : cells)
+      if (other == c)
+        throw ConfigError("transfer-goals",
+                          fmt::format("({},{}) is listed twice (each goal may appear once)", c.row, c.col));
     cells.push_back(c);
   }
   return cells;
@@ -112,7 +120,8 @@ int run_train(const TrainOptions& o, Streams& io) {
       if (!seen) maps.push_back(std::make_shared<const GridMap>(load_benchmark_room(canonical)));
     }
   }
-  for (const std::string& file : o.maps) maps.push_back(std::make_shared<const GridMap>(GridMap::load(file)));
+  for (const std::string& file : o.maps) maps.push_back(load_map_file(file));
+  check_map_names(maps);
   if (maps.empty()) throw ConfigError("envs", "no environment: give --envs NAMES and/or --map FILE");
   std::vector<std::string> sources;
   if (o.sources != "none") sources = expand_list("sources", o.sources, options_detail::registered_sources());
@@ -174,16 +183,39 @@ int run_train(const TrainOptions& o, Streams& io) {
                  config.episodes;
   }
 
+  {
+    const std::shared_ptr<const GridMap>* first = maps.data();
+    check_source_selection(all_sources(), std::span(first, maps.size()), config.sources, config.source_params,
+                           config.seed);
+  }
+  if (o.resume && o.out.empty())
+    throw ConfigError("resume", "--resume needs --out DIR (the checkpoints live beside it)");
+  std::optional<OutputSet> output;  // the output folder is checked before any work
+  std::optional<Checkpoints> checkpoints;
+  if (!o.out.empty()) {
+    output.emplace(o.out);
+    nlohmann::json fingerprint = {
+        {"command", "train"}, {"argv", argv_without_resume(o.argv)}, {"version", library_version()}};
+    for (const auto& map : maps) fingerprint["maps"].push_back(map->to_text());
+    checkpoints.emplace(o.out, fingerprint, o.resume);
+  }
+
   ProgressBar bar(io.err, "train", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
   long long offset = 0;
   std::vector<DownstreamResult> results;
-  for (const auto& map : maps) {
+  // Each environment's comparison is stored as soon as it completes (`--resume` redoes none).
+  for (std::size_t m = 0; m < maps.size(); ++m) {
+    if (const auto stored = checkpoints ? checkpoints->load(m) : std::nullopt) {
+      results.push_back(downstream_result_from_json(*stored));
+      continue;
+    }
     long long seen = 0;
-    results.push_back(run_downstream(*map, all_sources(), config, [&](long long done, long long) {
+    results.push_back(run_downstream(*maps[m], all_sources(), config, [&](long long done, long long) {
       seen = done;
       bar.update(offset + done, total);
     }));
     offset += seen;
+    if (checkpoints) checkpoints->save(m, downstream_result_to_json(results.back()));
   }
   bar.finish();
 
@@ -242,7 +274,7 @@ int run_train(const TrainOptions& o, Streams& io) {
   std::vector<std::vector<std::string>> curves_csv = {
       {"env", "task", "options_from", "learner", "episode", "mean", "lo", "hi"}};
   std::string table;
-  std::vector<plot::Image> figures;
+  std::vector<std::function<plot::Image()>> figures;
   for (std::size_t m = 0; m < maps.size(); ++m) {
     const GridMap& map = *maps[m];
     const DownstreamResult& r = results[m];
@@ -311,49 +343,58 @@ int run_train(const TrainOptions& o, Streams& io) {
                            t.optimal_steps);
     table += format_table(rows) + "\n";
 
-    // One figure per room: a column per task, a row per learner.
-    std::vector<std::vector<plot::Image>> panels;
-    std::vector<std::string> row_labels, column_labels;
-    for (const TaskInfo& t : r.tasks)
-      column_labels.push_back(fmt::format("{} ({},{})", t.name, t.goal.row, t.goal.col));
-    for (LearnerKind k : learners) {
-      row_labels.emplace_back(learner_name(k));
-      std::vector<plot::Image> row;
-      for (std::size_t task = 0; task < r.tasks.size(); ++task) {
-        plot::LinePlot plot;
-        plot.title = fmt::format("optimal {:.1f} steps", r.tasks[task].optimal_steps);
-        plot.x_label = "episode";
-        plot.y_label = "steps per episode";
-        plot.log_y = true;
-        for (const std::string& label : r.configurations) {
-          const ConfigurationResult* c = r.find(task, label, k);
-          plot::Series s;
-          s.label = label;
-          for (std::size_t e = 0; e < c->curve.size(); ++e) {
-            s.x.push_back(static_cast<double>(e + 1));
-            s.y.push_back(c->curve[e].mean);
-            s.lo.push_back(std::max(1.0, c->curve[e].lo));  // an episode has at least one step (log axis)
-            s.hi.push_back(c->curve[e].hi);
+    // One figure per room: a column per task, a row per learner (drawn after the results are written).
+    figures.push_back([&r, &learners, &config] {
+      std::vector<std::vector<plot::Image>> panels;
+      std::vector<std::string> row_labels, column_labels;
+      for (const TaskInfo& t : r.tasks)
+        column_labels.push_back(fmt::format("{} ({},{})", t.name, t.goal.row, t.goal.col));
+      for (LearnerKind k : learners) {
+        row_labels.emplace_back(learner_name(k));
+        std::vector<plot::Image> row;
+        for (std::size_t task = 0; task < r.tasks.size(); ++task) {
+          plot::LinePlot plot;
+          plot.title = fmt::format("optimal {:.1f} steps", r.tasks[task].optimal_steps);
+          plot.x_label = "episode";
+          plot.y_label = "steps per episode";
+          plot.log_y = true;
+          for (const std::string& label : r.configurations) {
+            const ConfigurationResult* c = r.find(task, label, k);
+            plot::Series s;
+            s.label = label;
+            for (std::size_t e = 0; e < c->curve.size(); ++e) {
+              s.x.push_back(static_cast<double>(e + 1));
+              s.y.push_back(c->curve[e].mean);
+              s.lo.push_back(std::max(1.0, c->curve[e].lo));  // an episode has at least one step (log axis)
+              s.hi.push_back(c->curve[e].hi);
+            }
+            plot.series.push_back(std::move(s));
           }
-          plot.series.push_back(std::move(s));
+          row.push_back(plot::render_line_plot(plot));
         }
-        row.push_back(plot::render_line_plot(plot));
+        panels.push_back(std::move(row));
       }
-      panels.push_back(std::move(row));
-    }
-    figures.push_back(plot::compose_grid(
-        panels, row_labels, column_labels,
-        fmt::format("{}: steps per episode, mean and 95% band over {} runs", r.map_name, config.runs)));
+      return plot::compose_grid(
+          panels, row_labels, column_labels,
+          fmt::format("{}: steps per episode, mean and 95% band over {} runs", r.map_name, config.runs));
+    });
   }
 
-  if (!o.out.empty()) {
-    ensure_directory(o.out);
-    write_json(o.out + "/results.json", doc);
-    write_file_atomically(o.out + "/results.csv", format_csv(csv));
-    write_file_atomically(o.out + "/curves.csv", format_csv(curves_csv));
-    write_json(o.out + "/manifest.json", make_manifest("train", o.argv, config_json));
+  int code = 0;
+  if (output) {
+    // Results first, figures after: a figure that cannot be drawn (too many tasks) loses nothing else.
+    output->write("results.json", doc.dump(1) + "\n");
+    output->write("results.csv", format_csv(csv));
+    output->write("curves.csv", format_csv(curves_csv));
+    output->write("manifest.json", make_manifest("train", argv_without_resume(o.argv), config_json).dump(1) + "\n");
+    std::vector<std::string> names;
+    for (const auto& r : results) names.push_back(r.map_name);
+    const std::vector<std::string> stems = unique_file_stems(names);
     for (std::size_t m = 0; m < maps.size(); ++m)
-      plot::write_png(figures[m], fmt::format("{}/curves-{}.png", o.out, results[m].map_name));
+      output->write_figure(fmt::format("curves-{}.png", stems[m]), [&] { return figures[m](); });
+    output->commit();
+    checkpoints->remove();
+    code = report_figure_failures(*output, io.err);
   }
   if (o.format == "json")
     io.out << doc.dump(1) << "\n";
@@ -369,7 +410,7 @@ int run_train(const TrainOptions& o, Streams& io) {
     if (!o.out.empty())
       io.out << fmt::format("wrote {}/results.json, results.csv, curves.csv, manifest.json, curves-<env>.png\n", o.out);
   }
-  return 0;
+  return code;
 }
 
 }  // namespace
@@ -431,6 +472,8 @@ Command make_train_command() {
         sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
         sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");
         sub.add_flag("--no-progress", o->no_progress, "never draw the progress bar");
+        sub.add_flag("--resume", o->resume,
+                     "continue a killed run with the same arguments: completed environments are loaded, not redone");
         return [o, &io]() {
           o->argv = io.argv;
           return run_train(*o, io);

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "cli/validate.hpp"
 #include "subgoal/baselines/register.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
@@ -35,14 +36,18 @@ const SourceRegistry& all_sources() {
 std::shared_ptr<const GridMap> resolve_map(const std::string& env_name, const std::string& map_file) {
   if (!env_name.empty() && !map_file.empty())
     throw ConfigError("env", "give either --env NAME or --map FILE, not both");
-  if (!map_file.empty()) return std::make_shared<const GridMap>(GridMap::load(map_file));
+  if (!map_file.empty()) {
+    auto map = load_map_file(map_file);
+    check_map_names({map});
+    return map;
+  }
   if (env_name.empty()) throw ConfigError("env", "an environment is required: --env NAME or --map FILE");
   return std::make_shared<const GridMap>(load_benchmark_room(env_name));
 }
 
 std::vector<std::string> expand_list(const std::string& parameter, const std::string& text,
                                      const std::vector<std::string>& all_values) {
-  std::vector<std::string> out;
+  std::vector<std::string> out, explicit_items;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
@@ -55,8 +60,11 @@ std::vector<std::string> expand_list(const std::string& parameter, const std::st
       continue;
     }
     if (std::find(all_values.begin(), all_values.end(), item) == all_values.end())
-      throw ConfigError(parameter,
-                        fmt::format("unknown value '{}' (allowed: all, {})", item, fmt::join(all_values, ", ")));
+      throw ConfigError(parameter, fmt::format("unknown value '{}' (allowed: all, {})", escape_for_message(item),
+                                               fmt::join(all_values, ", ")));
+    if (std::find(explicit_items.begin(), explicit_items.end(), item) != explicit_items.end())
+      throw ConfigError(parameter, fmt::format("'{}' is listed twice (each value may appear once)", item));
+    explicit_items.push_back(item);
     if (std::find(out.begin(), out.end(), item) == out.end()) out.push_back(item);
   }
   if (out.empty())
@@ -72,7 +80,8 @@ std::vector<double> parse_real_list(const std::string& parameter, const std::str
     double v = 0.0;
     const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
     if (item.empty() || ec != std::errc() || end != item.data() + item.size())
-      throw ConfigError(parameter, fmt::format("'{}' is not a number (allowed range [{}, {}])", item, lo, hi));
+      throw ConfigError(parameter,
+                        fmt::format("'{}' is not a number (allowed range [{}, {}])", escape_for_message(item), lo, hi));
     require_in_range(parameter.c_str(), v, lo, hi);
     out.push_back(v);
   }

@@ -54,7 +54,7 @@ nlohmann::json metric_json(const SweepConfig& config, const MetricRow& row) {
   return out;
 }
 
-nlohmann::json run_json(const SweepConfig& config, const RunResult& run, bool with_history) {
+nlohmann::json run_json(const SweepConfig& config, const RunResult& run, bool with_history, bool with_states) {
   const GridMap& map = *config.maps[run.map_index];
   nlohmann::json out = {
       {"env", map.name()}, {"slip", config.slips[run.slip_index]}, {"run", run.run}, {"seed", run.seed}};
@@ -76,8 +76,9 @@ nlohmann::json run_json(const SweepConfig& config, const RunResult& run, bool wi
                          {"subgoals", cells_json(map, h.subgoals)}});
     }
     nlohmann::json diagnostics = nlohmann::json::object();
-    for (const NamedMap& d : run.diagnostics[k]) diagnostics[d.name] = d.values;
-    nlohmann::json entry = {{"scores", run.final_scores[k]},
+    if (with_states)
+      for (const NamedMap& d : run.diagnostics[k]) diagnostics[d.name] = d.values;
+    nlohmann::json entry = {{"scores", with_states ? nlohmann::json(run.final_scores[k]) : nlohmann::json(nullptr)},
                             {"subgoals", cells_json(map, run.history[k].back().subgoals)},
                             {"diagnostics", diagnostics}};
     if (with_history) entry["history"] = std::move(history);

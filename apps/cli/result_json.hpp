@@ -14,7 +14,9 @@ nlohmann::json interval_json(const Interval& i);
 nlohmann::json metric_json(const SweepConfig& config, const MetricRow& row);
 /// One run: per-episode summaries, final scores, subgoals and diagnostics per source, and (when
 /// `with_history`) the subgoals and threshold after every episode.
-nlohmann::json run_json(const SweepConfig& config, const RunResult& run, bool with_history = true);
+/// `with_states = false` leaves out the per-state arrays (scores, diagnostics) for a sidecar.
+nlohmann::json run_json(const SweepConfig& config, const RunResult& run, bool with_history = true,
+                        bool with_states = true);
 /// A cell list as [[row, col], ...].
 nlohmann::json cells_json(const GridMap& map, const SubgoalList& list);
 /// "(r,c) (r,c) ..." for tables.

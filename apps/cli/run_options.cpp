@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "cli/common.hpp"
+#include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 
 namespace subgoal::cli {
@@ -72,27 +74,9 @@ SweepConfig make_sweep(const RunOptions& o, std::vector<std::shared_ptr<const Gr
     c.run.acting = ActingMode::free_energy;
   else
     throw ConfigError("acting", fmt::format("'{}' is not allowed (allowed: epsilon-greedy, free-energy)", o.acting));
-  for (const std::string& text : o.params) {
-    const auto eq = text.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw ConfigError("param", fmt::format("'{}' is not of the form SOURCE.KEY=VALUE", text));
-    std::string key = text.substr(0, eq);
-    std::string source;
-    // A key may itself not contain '.', so the longest source-name prefix before a '.' selects the source.
-    for (const std::string& s : c.sources)
-      if (key.size() > s.size() + 1 && key.compare(0, s.size(), s) == 0 && key[s.size()] == '.' &&
-          s.size() > source.size())
-        source = s;
-    if (source.empty()) {
-      if (c.sources.size() != 1)
-        throw ConfigError("param",
-                          fmt::format("'{}': name the source (SOURCE.KEY=VALUE) when several sources run", text));
-      source = c.sources.front();
-    } else {
-      key = key.substr(source.size() + 1);
-    }
-    c.source_params[source][key] = text.substr(eq + 1);
-  }
+  std::vector<std::string> registered;
+  for (const auto& e : all_sources().entries()) registered.push_back(e.name);
+  c.source_params = parse_source_params(o.params, c.sources, registered);
   c.validate();
   return c;
 }

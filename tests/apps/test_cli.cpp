@@ -63,7 +63,10 @@ TEST_CASE("cli: detect reproduces the golden run's first episodes and writes its
     CHECK(history[e]["subgoals"] == golden["history"][e]["subgoals"]);
     CHECK(history[e]["threshold"] == golden["history"][e]["otsu_threshold"]);
   }
-  CHECK(doc["runs"][0]["sources"]["free-energy"]["scores"].size() == 101);
+  // Per-state arrays live in .npy sidecars (docs/result-format.md): 101 states of two-rooms.
+  CHECK(doc["runs"][0]["sources"]["free-energy"]["scores"]["file"] == "scores-free-energy.npy");
+  CHECK(doc["coords"]["shape"][0] == 101);
+  CHECK(fs::exists(dir / "scores-free-energy.npy"));
   CHECK(doc["runs"][0]["sources"]["free-energy"]["diagnostics"].contains("m_star_aggregation"));
   CHECK(fs::exists(dir / "result.json"));
   CHECK(fs::exists(dir / "manifest.json"));

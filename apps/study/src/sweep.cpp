@@ -61,25 +61,38 @@ std::vector<Cell> cells_of(const GridMap& map, const SubgoalList& list) {
 
 }  // namespace
 
+std::size_t sweep_task_count(const SweepConfig& config) {
+  return config.maps.size() * config.slips.size() * static_cast<std::size_t>(config.runs);
+}
+
+RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task) {
+  const int num_slips = static_cast<int>(config.slips.size());
+  const int t = static_cast<int>(task);
+  const int run = t % config.runs;
+  const int slip_index = (t / config.runs) % num_slips;
+  const int map_index = t / (config.runs * num_slips);
+  return execute_run(config, registry, map_index, slip_index, run);
+}
+
 SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress) {
   config.validate();
   // Create each source once up front so bad names or parameters fail before any work starts.
   check_source_selection(registry, config.maps, config.sources, config.source_params, config.seed);
-  const int num_maps = static_cast<int>(config.maps.size());
-  const int num_slips = static_cast<int>(config.slips.size());
-  const int total = num_maps * num_slips * config.runs;
-  SweepResult out;
-  out.runs.resize(static_cast<std::size_t>(total));
-  study::ProgressReporter reporter(total, progress);
-  study::for_each_run(static_cast<std::size_t>(total), config.threads, [&](std::size_t task) {
-    const int t = static_cast<int>(task);
-    const int run = t % config.runs;
-    const int slip_index = (t / config.runs) % num_slips;
-    const int map_index = t / (config.runs * num_slips);
-    out.runs[task] = execute_run(config, registry, map_index, slip_index, run);
+  const std::size_t total = sweep_task_count(config);
+  std::vector<RunResult> runs(total);
+  study::ProgressReporter reporter(static_cast<long long>(total), progress);
+  study::for_each_run(total, config.threads, [&](std::size_t task) {
+    runs[task] = run_sweep_task(config, registry, task);
     reporter.add(1);
   });
+  return score_sweep(config, std::move(runs));
+}
 
+SweepResult score_sweep(const SweepConfig& config, std::vector<RunResult> runs) {
+  const int num_maps = static_cast<int>(config.maps.size());
+  const int num_slips = static_cast<int>(config.slips.size());
+  SweepResult out;
+  out.runs = std::move(runs);
   // Metrics, in a fixed order.
   for (const auto& map : config.maps) {
     GridWorldConfig world;

@@ -99,7 +99,14 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
         // The name is the rest of the line (it may contain spaces), trimmed.
         if (toks.size() < 2) fail(line.number, 1, "'name' needs a name");
         std::string_view rest = body.substr(static_cast<std::size_t>(toks[1].second - 1));
-        while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t')) rest.remove_suffix(1);
+        while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t' || rest.back() == '\r'))
+          rest.remove_suffix(1);
+        // Control characters (CR, NUL, ESC, ...) would not survive to_text() or garble messages.
+        for (std::size_t i = 0; i < rest.size(); ++i)
+          if (static_cast<unsigned char>(rest[i]) < 0x20 || rest[i] == 0x7F)
+            fail(line.number, toks[1].second + static_cast<int>(i),
+                 fmt::format("the name contains the control character 0x{:02X} (not allowed)",
+                             static_cast<unsigned char>(rest[i])));
         map.name_ = std::string(rest);
       } else if (keyword == "cap") {
         if (toks.size() != 2) fail(line.number, 1, "'cap' takes one positive integer");
@@ -134,7 +141,10 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
     for (std::size_t c = 0; c < body.size(); ++c) {
       if (!is_grid_char(body[c]))
         fail(line.number, static_cast<int>(c) + 1,
-             fmt::format("unknown map character '{}' (allowed: # wall, . free, S start, G goal, D doorway)", body[c]));
+             fmt::format("unknown map character {} (allowed: # wall, . free, S start, G goal, D doorway)",
+                         body[c] > 0x20 && body[c] < 0x7F
+                             ? fmt::format("'{}'", body[c])
+                             : fmt::format("(byte 0x{:02X})", static_cast<unsigned char>(body[c]))));
     }
     if (!grid.empty() && body.size() != grid.front().size())
       fail(line.number, static_cast<int>(std::min(body.size(), grid.front().size())) + 1,

@@ -27,12 +27,14 @@ void write_bytes(const std::string& path, const char* data, std::size_t size) {
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    errno = 0;
     out.write(data, static_cast<std::streamsize>(size));
     out.flush();
     if (!out) {
+      const int error = errno;  // the failed write(2) leaves its reason, e.g. ENOSPC
       std::error_code ignored;
       fs::remove(temp, ignored);
-      throw Error(fmt::format("cannot write '{}': write failed", path));
+      throw Error(fmt::format("cannot write '{}': {}", path, error != 0 ? std::strerror(error) : "write failed"));
     }
   }
   std::error_code ec;

@@ -75,4 +75,12 @@ struct SweepResult {
 /// Throws ConfigError for bad configuration (before any work starts).
 SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress = {});
 
+/// The pieces of run_sweep, for front ends that checkpoint completed runs (`subgoal compare
+/// --resume`): the number of runs, one run by its index in (map, slip, run) order, and the
+/// scoring of all runs. `score_sweep(config, runs)` with every `run_sweep_task` result equals
+/// `run_sweep(config, ...)` exactly.
+std::size_t sweep_task_count(const SweepConfig& config);
+RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task);
+SweepResult score_sweep(const SweepConfig& config, std::vector<RunResult> runs);
+
 }  // namespace subgoal

@@ -1,0 +1,199 @@
+#include "cli/checkpoint.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "cli/output_set.hpp"
+#include "cli/validate.hpp"
+#include "subgoal/error.hpp"
+#include "subgoal/io.hpp"
+#include "subgoal/options/learners.hpp"
+
+namespace subgoal::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* fingerprint_file = "configuration.json";
+
+std::string unit_file(const std::string& folder, std::size_t index) {
+  return fmt::format("{}/unit-{}.cbor", folder, index);
+}
+
+std::vector<std::uint8_t> as_bytes(const std::string& text) { return {text.begin(), text.end()}; }
+
+nlohmann::json interval_to(const Interval& i) { return nlohmann::json::array({i.mean, i.lo, i.hi, i.n}); }
+Interval interval_from(const nlohmann::json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>(), j.at(3).get<int>()};
+}
+
+}  // namespace
+
+Checkpoints::Checkpoints(const std::string& target, const nlohmann::json& fingerprint, bool resume)
+    : folder_(OutputSet::resume_folder(target)) {
+  std::error_code ec;
+  const std::string expected = fingerprint.dump();
+  if (resume && fs::is_directory(folder_)) {
+    std::string stored;
+    try {
+      stored = read_file(folder_ + "/" + fingerprint_file);
+    } catch (const Error&) {
+      stored.clear();  // killed before the configuration was written: nothing to resume
+    }
+    if (!stored.empty() && stored != expected)
+      throw ConfigError("resume", fmt::format("the checkpoints in '{}' belong to a different configuration; rerun with "
+                                              "the same arguments, or without --resume to start over",
+                                              escape_for_message(folder_)));
+    if (stored.empty()) fs::remove_all(folder_, ec);
+  } else {
+    fs::remove_all(folder_, ec);
+  }
+  fs::create_directories(folder_, ec);
+  if (ec) throw Error(fmt::format("cannot create the checkpoint folder '{}': {}", folder_, ec.message()));
+  if (!fs::exists(folder_ + "/" + fingerprint_file)) write_file_atomically(folder_ + "/" + fingerprint_file, expected);
+}
+
+std::optional<nlohmann::json> Checkpoints::load(std::size_t index) const {
+  const std::string path = unit_file(folder_, index);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return std::nullopt;
+  try {
+    nlohmann::json value = nlohmann::json::from_cbor(as_bytes(read_file(path)));
+    std::lock_guard lock(mutex_);
+    const_cast<Checkpoints*>(this)->stored_++;
+    return value;
+  } catch (const std::exception&) {
+    return std::nullopt;  // unreadable: recompute the unit
+  }
+}
+
+void Checkpoints::save(std::size_t index, const nlohmann::json& value) {
+  const std::vector<std::uint8_t> bytes = nlohmann::json::to_cbor(value);
+  write_file_atomically(unit_file(folder_, index), bytes);
+  std::lock_guard lock(mutex_);
+  ++stored_;
+}
+
+std::size_t Checkpoints::stored() const {
+  std::lock_guard lock(mutex_);
+  return stored_;
+}
+
+void Checkpoints::remove() {
+  std::error_code ec;
+  fs::remove_all(folder_, ec);
+}
+
+std::vector<std::string> argv_without_resume(const std::vector<std::string>& argv) {
+  std::vector<std::string> out;
+  for (const std::string& a : argv)
+    if (a != "--resume") out.push_back(a);
+  return out;
+}
+
+nlohmann::json run_result_to_json(const RunResult& run) {
+  nlohmann::json episodes = nlohmann::json::array();
+  for (const EpisodeSummary& e : run.episodes)
+    episodes.push_back(nlohmann::json::array({e.steps, e.total_reward, e.terminated, e.truncated}));
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& source : run.history) {
+    nlohmann::json per = nlohmann::json::array();
+    for (const SourceEpisode& h : source)
+      per.push_back({{"s", h.subgoals}, {"t", h.threshold ? nlohmann::json(*h.threshold) : nlohmann::json(nullptr)}});
+    history.push_back(std::move(per));
+  }
+  nlohmann::json diagnostics = nlohmann::json::array();
+  for (const auto& source : run.diagnostics) {
+    nlohmann::json per = nlohmann::json::array();
+    for (const NamedMap& d : source) per.push_back({{"name", d.name}, {"values", d.values}});
+    diagnostics.push_back(std::move(per));
+  }
+  return {{"map", run.map_index}, {"slip", run.slip_index},     {"run", run.run},
+          {"seed", run.seed},     {"episodes", episodes},       {"epsilons", run.epsilons},
+          {"history", history},   {"scores", run.final_scores}, {"diagnostics", diagnostics}};
+}
+
+RunResult run_result_from_json(const nlohmann::json& j) {
+  RunResult run;
+  run.map_index = j.at("map").get<int>();
+  run.slip_index = j.at("slip").get<int>();
+  run.run = j.at("run").get<int>();
+  run.seed = j.at("seed").get<std::uint64_t>();
+  for (const auto& e : j.at("episodes"))
+    run.episodes.push_back({e.at(0).get<int>(), e.at(1).get<double>(), e.at(2).get<bool>(), e.at(3).get<bool>()});
+  run.epsilons = j.at("epsilons").get<std::vector<double>>();
+  for (const auto& source : j.at("history")) {
+    std::vector<SourceEpisode> per;
+    for (const auto& h : source) {
+      SourceEpisode episode;
+      episode.subgoals = h.at("s").get<SubgoalList>();
+      if (!h.at("t").is_null()) episode.threshold = h.at("t").get<double>();
+      per.push_back(std::move(episode));
+    }
+    run.history.push_back(std::move(per));
+  }
+  run.final_scores = j.at("scores").get<std::vector<std::vector<double>>>();
+  for (const auto& source : j.at("diagnostics")) {
+    std::vector<NamedMap> per;
+    for (const auto& d : source)
+      per.push_back({d.at("name").get<std::string>(), d.at("values").get<std::vector<double>>()});
+    run.diagnostics.push_back(std::move(per));
+  }
+  return run;
+}
+
+nlohmann::json downstream_result_to_json(const options::DownstreamResult& r) {
+  using namespace options;
+  nlohmann::json tasks = nlohmann::json::array();
+  for (const TaskInfo& t : r.tasks)
+    tasks.push_back(nlohmann::json::array({t.name, t.goal.row, t.goal.col, t.transfer, t.optimal_steps}));
+  nlohmann::json results = nlohmann::json::array();
+  for (const ConfigurationResult& c : r.results) {
+    nlohmann::json curve = nlohmann::json::array();
+    for (const Interval& i : c.curve) curve.push_back(interval_to(i));
+    results.push_back({{"task", c.task},
+                       {"from", c.options_from},
+                       {"learner", std::string(options::learner_name(c.learner))},
+                       {"steps", c.steps},
+                       {"built", c.options_built},
+                       {"curve", curve},
+                       {"area", interval_to(c.area)},
+                       {"near", interval_to(c.episodes_to_near_optimal)},
+                       {"runs_near", c.runs_near_optimal},
+                       {"final", interval_to(c.final_steps)}});
+  }
+  return {{"name", r.map_name},     {"tasks", tasks},     {"configurations", r.configurations},
+          {"detected", r.detected}, {"oracle", r.oracle}, {"results", results}};
+}
+
+options::DownstreamResult downstream_result_from_json(const nlohmann::json& j) {
+  using namespace options;
+  DownstreamResult r;
+  r.map_name = j.at("name").get<std::string>();
+  for (const auto& t : j.at("tasks"))
+    r.tasks.push_back({t.at(0).get<std::string>(), Cell{t.at(1).get<int>(), t.at(2).get<int>()}, t.at(3).get<bool>(),
+                       t.at(4).get<double>()});
+  r.configurations = j.at("configurations").get<std::vector<std::string>>();
+  r.detected = j.at("detected").get<std::vector<std::vector<SubgoalList>>>();
+  r.oracle = j.at("oracle").get<SubgoalList>();
+  for (const auto& c : j.at("results")) {
+    ConfigurationResult out;
+    out.task = c.at("task").get<std::size_t>();
+    out.options_from = c.at("from").get<std::string>();
+    out.learner = options::parse_learner(c.at("learner").get<std::string>());
+    out.steps = c.at("steps").get<std::vector<std::vector<double>>>();
+    out.options_built = c.at("built").get<std::vector<int>>();
+    for (const auto& i : c.at("curve")) out.curve.push_back(interval_from(i));
+    out.area = interval_from(c.at("area"));
+    out.episodes_to_near_optimal = interval_from(c.at("near"));
+    out.runs_near_optimal = c.at("runs_near").get<int>();
+    out.final_steps = interval_from(c.at("final"));
+    r.results.push_back(std::move(out));
+  }
+  return r;
+}
+
+}  // namespace subgoal::cli

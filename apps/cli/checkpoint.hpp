@@ -1,0 +1,54 @@
+#pragma once
+/// \file checkpoint.hpp
+/// `--resume` (docs/cli-errors.md, "Resume"): `compare` and `train` store every completed unit
+/// of work (a detection run of the sweep; one environment of `train`) in a folder beside the
+/// output folder, `.NAME.resume/`, as CBOR files that round-trip every double exactly. A resumed
+/// run loads the stored units, computes only the missing ones and therefore writes results
+/// byte-identical to an uninterrupted run. The folder records the configuration it belongs to; a
+/// different configuration is refused (exit code 2). It is removed once the result set is committed.
+
+#include <cstddef>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "subgoal/study/downstream.hpp"
+#include "subgoal/study/sweep.hpp"
+
+namespace subgoal::cli {
+
+class Checkpoints {
+ public:
+  /// Opens the checkpoint folder of output folder `target` for a run whose configuration is
+  /// `fingerprint`. With `resume`, stored units of the same configuration are kept (a different
+  /// configuration is a ConfigError("resume", ...)); without it the folder starts empty.
+  Checkpoints(const std::string& target, const nlohmann::json& fingerprint, bool resume);
+  /// The stored unit `index`, if any.
+  std::optional<nlohmann::json> load(std::size_t index) const;
+  /// Stores unit `index` atomically (temporary file + rename); thread-safe.
+  void save(std::size_t index, const nlohmann::json& value);
+  /// How many units were loaded or stored.
+  std::size_t stored() const;
+  /// Removes the folder (after the result set is committed).
+  void remove();
+
+ private:
+  std::string folder_;
+  mutable std::mutex mutex_;
+  std::size_t stored_ = 0;
+};
+
+/// `argv` without `--resume`: a resumed set is the set of the uninterrupted command, and its
+/// manifest says so (byte-identical manifests).
+std::vector<std::string> argv_without_resume(const std::vector<std::string>& argv);
+
+/// Exact, lossless conversions of the stored units.
+nlohmann::json run_result_to_json(const RunResult& run);
+RunResult run_result_from_json(const nlohmann::json& json);
+nlohmann::json downstream_result_to_json(const options::DownstreamResult& result);
+options::DownstreamResult downstream_result_from_json(const nlohmann::json& json);
+
+}  // namespace subgoal::cli

@@ -1,0 +1,584 @@
+// Reliability of the CLI (issue 10, docs/cli-errors.md): every bad input exits 2 before any work
+// and writes nothing; result sets are committed as a whole; stdout failures are failures; names
+// become safe, unique file names; `--resume` continues a killed sweep byte-identically.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "cli/npy.hpp"
+#include "cli/output_set.hpp"
+#include "cli/validate.hpp"
+#include "cli_test_helpers.hpp"
+#include "subgoal/error.hpp"
+#include "subgoal/grid_map.hpp"
+#include "subgoal/io.hpp"
+
+namespace fs = std::filesystem;
+using subgoal::testing::fresh_dir;
+using subgoal::testing::run_cli;
+
+namespace {
+
+/// Every file under `dir` (relative path -> bytes), hidden ones included.
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  if (!fs::exists(dir)) return files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    if (entry.is_regular_file()) files[fs::relative(entry.path(), dir).string()] = subgoal::read_file(entry.path());
+  return files;
+}
+
+/// Entries beside `target` whose name starts with ".<target name>." (staging, resume folders).
+std::vector<std::string> siblings(const fs::path& target) {
+  std::vector<std::string> out;
+  const std::string prefix = "." + target.filename().string() + ".";
+  if (!fs::exists(target.parent_path())) return out;
+  for (const auto& entry : fs::directory_iterator(target.parent_path()))
+    if (entry.path().filename().string().rfind(prefix, 0) == 0) out.push_back(entry.path().filename().string());
+  return out;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+const std::string small_room = "#######\n#S....#\n#.....#\n#....G#\n#######\n";
+
+}  // namespace
+
+TEST_CASE("reliability: >= 60 bad inputs exit 2 with a clear one-line message and write nothing") {
+  const fs::path root = fresh_dir("reliability-bad");
+  fs::create_directories(root / "a-folder");
+  const std::string good = (root / "good.map").string();
+  write_text(good, small_room);
+  const std::string named = (root / "named.map").string();
+  write_text(named, "name same-name\n" + small_room);
+  const std::string named2 = (root / "named2.map").string();
+  write_text(named2, "name same-name\n" + small_room);
+  const std::string long_name = (root / "long.map").string();
+  write_text(long_name, "name " + std::string(100000, 'x') + "\n" + small_room);
+  const std::string bom = (root / "bom.map").string();
+  write_text(bom, "\xEF\xBB\xBF" + small_room);
+  const std::string nul = (root / "nul.map").string();
+  write_text(nul, std::string("#######\n#S..\0.#\n#....G#\n#######\n", 32));
+  const std::string tab_name = (root / "tab.map").string();
+  write_text(tab_name, "name a\x1b[31mred\n" + small_room);
+  const std::string bad_char = (root / "bad.map").string();
+  write_text(bad_char, "#####\n#S.G#\n#.x.#\n#####\n");
+  const std::string file = (root / "a-file").string();
+  write_text(file, "not a folder");
+  write_text(root / "a-folder" / "notes.txt", "the user's own file");
+  const std::string bad_json = (root / "bad.json").string();
+  write_text(bad_json, "{\"width\": ");
+  const std::string missing = (root / "missing.map").string();
+  const std::string folder = (root / "a-folder").string();
+
+  struct Case {
+    std::vector<std::string> args;
+    std::string expected;  // a substring of the message
+    bool add_out = true;   // append --out FRESH (checked absent afterwards)
+  };
+  const std::vector<std::string> detect = {"detect", "--env", "two-rooms", "--episodes", "2"};
+  const std::vector<std::string> compare = {"compare", "--envs", "two-rooms",  "--sources", "free-energy",
+                                            "--runs",  "1",      "--episodes", "2"};
+  const std::vector<std::string> train = {
+      "train", "--envs", "two-rooms", "--runs", "1", "--episodes", "2", "--detection-episodes", "2", "--window", "1"};
+  const std::vector<std::string> options = {"options", "--env", "two-rooms", "--episodes", "2"};
+  const std::vector<std::string> continuous = {"continuous", "--episodes", "1", "--max-steps", "5"};
+  auto with = [](std::vector<std::string> base, std::vector<std::string> extra) {
+    base.insert(base.end(), extra.begin(), extra.end());
+    return base;
+  };
+  const std::vector<Case> cases = {
+      // detect
+      {with(detect, {"--seed", "-1"}), "non-negative integer"},
+      {with(detect, {"--seed", "abc"}), "non-negative integer"},
+      {with(detect, {"--epsilon", "nan"}), "finite"},
+      {with(detect, {"--epsilon-decay", "nan"}), "finite"},
+      {with(detect, {"--learning-rate", "NaN"}), "finite"},
+      {with(detect, {"--learning-rate-decay", "inf"}), "finite"},
+      {with(detect, {"--slip", ""}), "not a number"},
+      {with(detect, {"--slip", "nan"}), "finite"},
+      {with(detect, {"--slip", "1.5"}), "slip"},
+      {with(detect, {"--slip", "0.3x"}), "not a number"},
+      {with(detect, {"--discount", "2"}), "discount"},
+      {with(detect, {"--episodes", "0"}), "episodes"},
+      {with(detect, {"--episodes", "1.5"}), "episodes"},
+      {with(detect, {"--runs", "0"}), "runs"},
+      {with(detect, {"--threads", "-1"}), "threads"},
+      {with(detect, {"--param", "alpha=1", "--param", "alpha=2"}), "set twice"},
+      {with(detect, {"--param", "free-energy.alpha=1", "--param", "alpha=2"}), "set twice"},
+      {with(detect, {"--param", "betweenness.pivots=4"}), "not selected"},
+      {with(detect, {"--param", "no-equals-sign"}), "SOURCE.KEY=VALUE"},
+      {with(detect, {"--param", "=1"}), "SOURCE.KEY=VALUE"},
+      {with(detect, {"--source", "no-such-source"}), "unknown value"},
+      {with(detect, {"--source", "free-energy,free-energy"}), "listed twice"},
+      {with(detect, {"--source", ""}), "empty"},
+      {with(detect, {"--format", "xml"}), "format"},
+      {with(detect, {"--schedule", "fast"}), "schedule"},
+      {with(detect, {"--start", "anywhere"}), "start"},
+      {with(detect, {"--acting", "random"}), "acting"},
+      {with(detect, {"--states", "hdf5"}), "states"},
+      {{"detect", "--map", missing, "--episodes", "2"}, "does not exist"},
+      {{"detect", "--map", folder, "--episodes", "2"}, "is a directory"},
+      {{"detect", "--map", bad_char, "--episodes", "2"}, ":3:3:"},
+      {{"detect", "--map", long_name, "--episodes", "2"}, "characters (allowed: at most 200)"},
+      {{"detect", "--map", bom, "--episodes", "2"}, "unknown map character (byte 0xEF)"},
+      {{"detect", "--map", nul, "--episodes", "2"}, "unknown map character (byte 0x00)"},
+      {{"detect", "--map", tab_name, "--episodes", "2"}, "control character 0x1B"},
+      {{"detect", "--map", "", "--episodes", "2"}, "empty"},
+      {{"detect", "--env", "nowhere", "--episodes", "2"}, "env"},
+      {{"detect", "--env", "two-rooms", "--map", good}, "not both"},
+      {with(detect, {"--out", ""}), "empty", false},
+      {with(detect, {"--out", file}), "is not a folder", false},
+      {with(detect, {"--out", "/dev/null"}), "is not a folder", false},
+      {with(detect, {"--out", "/proc/subgoal-test"}), "cannot", false},
+      {with(detect, {"--out", folder}), "not a subgoal result set", false},
+      {with(detect, {"--out", "."}), "does not name a folder", false},
+      {with(detect, {"--out", folder + "/.."}), "does not name a folder", false},
+      {with(detect, {"--resume"}), "resume"},
+      // compare
+      {with(compare, {"--slips", "0,0"}), "listed twice"},
+      {with(compare, {"--slips", "0,nan"}), "slip"},
+      {with(compare, {"--slips", ""}), "empty"},
+      {with(compare, {"--slips", "0.1,x"}), "slips"},
+      {with(compare, {"--checkpoints", "1.5"}), "episode number"},
+      {with(compare, {"--checkpoints", "9"}), "checkpoints"},
+      {with(compare, {"--checkpoints", "1,1"}), "listed twice"},
+      {{"compare", "--envs", "none", "--map", named, "--map", named2, "--episodes", "2"},
+       "two maps are named 'same-name'"},
+      {with(compare, {"--map", missing}), "does not exist"},
+      {with(compare, {"--map", long_name}), "at most 200"},
+      {with(compare, {"--envs", "nowhere"}), "envs"},
+      {with(compare, {"--sources", "free-energy,nope"}), "sources"},
+      {with(compare, {"--seed", "-1"}), "non-negative integer"},
+      {with(compare, {"--epsilon", "nan"}), "finite"},
+      {with(compare, {"--param", "betweenness.pivots=4"}), "not selected"},
+      {with(compare, {"--resume"}), "needs --out", false},
+      // train
+      {with(train, {"--transfer", "0", "--transfer-goals", "1,1;1,1"}), "listed twice"},
+      {with(train, {"--transfer-goals", "x"}), "ROW,COL"},
+      {with(train, {"--learner", "nope"}), "learner"},
+      {with(train, {"--slip", "nan"}), "finite"},
+      {with(train, {"--epsilon", "nan"}), "finite"},
+      {with(train, {"--seed", "-1"}), "non-negative integer"},
+      {with(train, {"--map", missing}), "does not exist"},
+      {with(train, {"--map", folder}), "is a directory"},
+      {with(train, {"--k", "0"}), "k"},
+      {with(train, {"--sources", "free-energy,free-energy"}), "listed twice"},
+      {with(train, {"--param", "betweenness.pivots=4"}), "not selected"},
+      {with(train, {"--resume"}), "needs --out", false},
+      {with(train, {"--out", file}), "is not a folder", false},
+      // options
+      {with(options, {"--out", ""}), "empty", false},
+      {options, "--out DIR", false},
+      {with(options, {"--source", "ground-truth,ground-truth"}), "listed twice"},
+      {with(options, {"--param", "betweenness.pivots=4"}), "not selected"},
+      {with(options, {"--initiation", "everywhere"}), "initiation"},
+      {with(options, {"--slip", "nan"}), "finite"},
+      {{"options", "--map", missing}, "does not exist"},
+      // continuous
+      {with(continuous, {"--geometry", missing}), "geometry"},
+      {with(continuous, {"--geometry", bad_json}), "not valid JSON"},
+      {with(continuous, {"--slip", "nan"}), "finite"},
+      {with(continuous, {"--radii", "0.1,0.1"}), "listed twice"},
+      {with(continuous, {"--hidden", "0"}), "hidden"},
+      {with(continuous, {"--seed", "-3"}), "non-negative integer"},
+      {with(continuous, {"--out", "/dev/null"}), "is not a folder", false},
+      // list and the command itself
+      {{"list", "--format", "xml"}, "format", false},
+      {{"frob\x01nicate"}, "frob\\x01nicate", false},
+  };
+  CHECK(cases.size() >= 60);
+  const auto before = snapshot(root);
+  for (const Case& c : cases) {
+    std::vector<std::string> args = c.args;
+    const fs::path out = root / "out";
+    if (c.add_out) {
+      args.push_back("--out");
+      args.push_back(out.string());
+    }
+    std::string joined;
+    for (const auto& a : args) joined += a + " ";
+    CAPTURE(joined);
+    const auto r = run_cli(args);
+    CAPTURE(r.err);
+    CHECK(r.code == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err.rfind("error: ", 0) == 0);
+    CHECK(r.err.find(c.expected) != std::string::npos);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    // Control bytes never reach the terminal raw.
+    CHECK(std::none_of(r.err.begin(), r.err.end() - 1, [](char ch) { return ch >= 0 && ch < 0x20; }));
+    CHECK_FALSE(fs::exists(out));
+    CHECK(siblings(out).empty());
+    CHECK(snapshot(root) == before);  // nothing written, nothing changed
+  }
+  fs::remove_all(root);
+}
+
+TEST_CASE("reliability: escape_for_message escapes control bytes, the BOM and invalid UTF-8 only") {
+  using subgoal::cli::escape_for_message;
+  CHECK(escape_for_message("plain text, ok") == "plain text, ok");
+  CHECK(escape_for_message("caf\xC3\xA9") == "caf\xC3\xA9");  // valid UTF-8 stays
+  CHECK(escape_for_message(std::string("a\0b", 3)) == "a\\x00b");
+  CHECK(escape_for_message("line\r\n\t") == "line\\x0D\\x0A\\x09");
+  CHECK(escape_for_message("\xEF\xBB\xBFname") == "\\xEF\\xBB\\xBFname");
+  CHECK(escape_for_message("\x1b[31m") == "\\x1B[31m");
+  CHECK(escape_for_message("\xC2\x85") == "\\xC2\\x85");  // C1 control NEL
+  CHECK(escape_for_message("\xFF\xC3") == "\\xFF\\xC3");
+}
+
+TEST_CASE("reliability: map names become safe, unique file names") {
+  using subgoal::cli::file_stem;
+  using subgoal::cli::unique_file_stems;
+  CHECK(file_stem("two-rooms-v1") == "two-rooms-v1");  // built-in names are unchanged (compare's figures)
+  for (const std::string name : {"../../x", "sub/dir", "./good.map", ".hidden", "a b", "", "\xC3\xA9t\xC3\xA9"}) {
+    CAPTURE(name);
+    const std::string stem = file_stem(name);
+    CHECK_FALSE(stem.empty());
+    CHECK(stem.front() != '.');
+    CHECK(stem.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") ==
+          std::string::npos);
+    CHECK(stem.size() <= subgoal::cli::max_file_stem_length + 9);
+  }
+  CHECK(file_stem("a/b") != file_stem("a_b"));  // a changed name carries its hash
+  CHECK(file_stem(std::string(100000, 'x')).size() == subgoal::cli::max_file_stem_length + 9);
+  const auto stems = unique_file_stems({"a", "a", "b", "a"});
+  CHECK(stems == std::vector<std::string>{"a", "a-2", "b", "a-3"});
+}
+
+TEST_CASE("reliability: a map name keeps no control characters and survives the text round trip") {
+  const subgoal::GridMap map = subgoal::GridMap::parse("name trailing cr\r\r\n" + small_room, "<test>");
+  CHECK(map.name() == "trailing cr");
+  CHECK(subgoal::GridMap::parse(map.to_text(), "<again>").name() == map.name());
+  CHECK_THROWS_AS(subgoal::GridMap::parse(std::string("name a\0b\n", 9) + small_room, "<test>"), subgoal::ParseError);
+  CHECK_THROWS_AS(subgoal::GridMap::parse("name a\tb\n" + small_room, "<test>"), subgoal::ParseError);
+}
+
+TEST_CASE("reliability: --param is split by source, repeats and unselected sources are rejected") {
+  using subgoal::cli::parse_source_params;
+  const std::vector<std::string> registered = {"free-energy", "betweenness", "visit-frequency"};
+  const auto one = parse_source_params({"alpha=4", "free-energy.beta=2"}, {"free-energy"}, registered);
+  CHECK(one.at("free-energy").at("alpha") == "4");
+  CHECK(one.at("free-energy").at("beta") == "2");
+  const auto two = parse_source_params({"betweenness.pivots=4"}, {"free-energy", "betweenness"}, registered);
+  CHECK(two.at("betweenness").at("pivots") == "4");
+  CHECK_THROWS_WITH_AS(parse_source_params({"betweenness.pivots=4"}, {"free-energy"}, registered),
+                       doctest::Contains("not selected"), subgoal::ConfigError);
+  CHECK_THROWS_WITH_AS(parse_source_params({"alpha=1", "alpha=1"}, {"free-energy"}, registered),
+                       doctest::Contains("set twice"), subgoal::ConfigError);
+  CHECK_THROWS_AS(parse_source_params({"alpha=1"}, {"free-energy", "betweenness"}, registered), subgoal::ConfigError);
+}
+
+TEST_CASE("reliability: write errors carry the operating system's reason") {
+  CHECK_THROWS_WITH_AS(subgoal::cli::write_whole_file("/dev/full", "some bytes"),
+                       doctest::Contains("No space left on device"), subgoal::Error);
+  CHECK_THROWS_WITH_AS(subgoal::write_file_atomically("/no-such-folder/x.json", "{}"),
+                       doctest::Contains("No such file or directory"), subgoal::Error);
+}
+
+TEST_CASE("reliability: a result set replaces the previous one as a whole, stale temporaries are removed") {
+  const fs::path out = fresh_dir("reliability-set");
+  const fs::path parent = out.parent_path();
+  // A staging folder of a dead process and one of a previous format (a per-file temporary).
+  fs::create_directories(parent / ("." + out.filename().string() + ".tmp-999999999"));
+  const std::vector<std::string> base = {"detect", "--env",         "two-rooms", "--episodes",
+                                         "2",      "--no-progress", "--out",     out.string()};
+  auto two = base;
+  two.insert(two.end(), {"--source", "free-energy,visit-frequency"});
+  REQUIRE(run_cli(two).code == 0);
+  CHECK(fs::exists(out / "heatmap-visit-frequency.png"));
+  CHECK(fs::exists(out / "scores-visit-frequency.npy"));
+  CHECK(siblings(out).empty());
+  write_text(out / ".result.json.tmp-12345", "stale bytes of an old run");
+  REQUIRE(run_cli(base).code == 0);
+  // The new set only: nothing of the two-source set survives beside it.
+  CHECK_FALSE(fs::exists(out / "heatmap-visit-frequency.png"));
+  CHECK_FALSE(fs::exists(out / "scores-visit-frequency.npy"));
+  CHECK_FALSE(fs::exists(out / ".result.json.tmp-12345"));
+  CHECK(fs::exists(out / "result.json"));
+  CHECK(siblings(out).empty());
+  fs::remove_all(out);
+}
+
+TEST_CASE("reliability: compare and train accept map files without a name given by any path") {
+  const fs::path out = fresh_dir("reliability-paths");
+  fs::create_directories(out / "maps");
+  write_text(out / "maps" / "good.map", small_room);
+  write_text(out / "maps" / "evil.map", "name ../../escaped\n" + small_room);
+  const fs::path results = out / "results";
+  const std::string golden = std::string(SUBGOAL_SOURCE_DIR) + "/tests/golden/two-rooms.map";
+  const auto r = run_cli({"compare",
+                          "--envs",
+                          "none",
+                          "--map",
+                          golden,
+                          "--map",
+                          (out / "maps" / "good.map").string(),
+                          "--map",
+                          (out / "maps" / "evil.map").string(),
+                          "--sources",
+                          "visit-frequency",
+                          "--runs",
+                          "1",
+                          "--episodes",
+                          "2",
+                          "--slips",
+                          "0",
+                          "--no-progress",
+                          "--out",
+                          results.string()});
+  CAPTURE(r.err);
+  REQUIRE(r.code == 0);
+  int figures = 0;
+  for (const auto& entry : fs::directory_iterator(results))
+    figures += entry.path().extension() == ".png" && entry.path().filename().string().rfind("figure-", 0) == 0;
+  CHECK(figures == 3);
+  CHECK_FALSE(fs::exists(out / "escaped-p0.png"));
+  // The names stay as they are in the results.
+  CHECK(subgoal::read_file((results / "results.csv").string()).find(golden) != std::string::npos);
+
+  const fs::path trained = out / "trained";
+  const auto t = run_cli({"train", "--envs", "none", "--map", (out / "maps" / "evil.map").string(), "--runs", "1",
+                          "--episodes", "2", "--detection-episodes", "2", "--window", "1", "--transfer", "0",
+                          "--no-progress", "--out", trained.string()});
+  CAPTURE(t.err);
+  REQUIRE(t.code == 0);
+  CHECK(fs::exists(trained / "results.json"));
+  fs::remove_all(out);
+}
+
+TEST_CASE("reliability: a figure that cannot be drawn loses no result (train with many tasks)") {
+  const fs::path out = fresh_dir("reliability-wide");
+  // 60 transfer goals: the figure would be 60 panels wide, beyond the image limit.
+  std::string goals;
+  for (int r = 2; r <= 7; ++r)
+    for (const int c : {1, 2, 3, 4, 5, 7, 8, 9, 10, 11}) goals += std::to_string(r) + "," + std::to_string(c) + ";";
+  const auto r = run_cli({"train", "--envs", "two-rooms", "--sources", "none", "--runs", "1", "--episodes", "1",
+                          "--window", "1", "--max-steps", "5", "--no-detection-task", "--transfer-goals", goals,
+                          "--no-progress", "--out", out.string()});
+  CAPTURE(r.err);
+  CHECK(r.code == 1);
+  CHECK(r.err.find("warning: figure 'curves-two-rooms-v1.png' not written") != std::string::npos);
+  CHECK(fs::exists(out / "results.json"));
+  CHECK(fs::exists(out / "results.csv"));
+  CHECK(fs::exists(out / "curves.csv"));
+  CHECK(fs::exists(out / "manifest.json"));
+  CHECK(r.out.find("task transfer-r7c11") != std::string::npos);  // the table is printed
+  fs::remove_all(out);
+}
+
+TEST_CASE("reliability: detect keeps per-state arrays out of JSON, in .npy sidecars, or inline on request") {
+  const fs::path out = fresh_dir("reliability-npy");
+  const fs::path inline_out = fresh_dir("reliability-inline");
+  const std::vector<std::string> base = {
+      "detect",       "--env", "two-rooms", "--episodes", "3", "--runs", "2", "--source", "free-energy,betweenness",
+      "--no-progress"};
+  auto npy = base;
+  npy.insert(npy.end(), {"--out", out.string()});
+  REQUIRE(run_cli(npy).code == 0);
+  auto json = base;
+  json.insert(json.end(), {"--out", inline_out.string(), "--states", "json"});
+  REQUIRE(run_cli(json).code == 0);
+  const auto doc = nlohmann::json::parse(subgoal::read_file((out / "result.json").string()));
+  const auto full = nlohmann::json::parse(subgoal::read_file((inline_out / "result.json").string()));
+  const std::size_t n = full["coords"].size();
+  CHECK(doc["coords"]["file"] == "coords.npy");
+  CHECK(doc["coords"]["shape"] == nlohmann::json({n, 2}));
+  CHECK(doc["runs"][1]["sources"]["free-energy"]["scores"]["file"] == "scores-free-energy.npy");
+  CHECK(doc["runs"][1]["sources"]["free-energy"]["scores"]["row"] == 1);
+  // The summaries are the same; the sidecar holds exactly the inline numbers.
+  CHECK(doc["summary"] == full["summary"]);
+  const std::string bytes = subgoal::read_file((out / "scores-free-energy.npy").string());
+  REQUIRE(bytes.size() > 10);
+  CHECK(bytes.compare(0, 6, "\x93NUMPY") == 0);
+  const std::size_t header = 10 + static_cast<unsigned char>(bytes[8]) + 256u * static_cast<unsigned char>(bytes[9]);
+  CHECK(header % 64 == 0);
+  CHECK(bytes.find("'shape': (2, " + std::to_string(n) + ")") != std::string::npos);
+  REQUIRE(bytes.size() == header + 2 * n * sizeof(double));
+  for (std::size_t run = 0; run < 2; ++run)
+    for (std::size_t s = 0; s < n; ++s) {
+      double v = 0.0;
+      std::memcpy(&v, bytes.data() + header + (run * n + s) * sizeof(double), sizeof(double));
+      const auto& expected = full["runs"][run]["sources"]["free-energy"]["scores"][s];
+      if (expected.is_null())
+        CHECK_FALSE(std::isfinite(v));
+      else
+        CHECK(v == expected.get<double>());
+    }
+  CHECK(fs::file_size(out / "result.json") < fs::file_size(inline_out / "result.json"));
+  fs::remove_all(out);
+  fs::remove_all(inline_out);
+}
+
+TEST_CASE("reliability: npy headers follow the format (version 1.0, 64-byte aligned)") {
+  const std::string one = subgoal::cli::npy_float64(std::vector<double>{1.0, 2.0, 3.0}, {3});
+  CHECK(one.find("{'descr': '<f8', 'fortran_order': False, 'shape': (3,), }") != std::string::npos);
+  CHECK(one.size() == 128 + 24);  // magic, version, length and dict padded to 128 bytes, then 3 doubles
+  CHECK(one[127] == '\n');
+  const std::string two = subgoal::cli::npy_int32(std::vector<std::int32_t>{1, 2, 3, 4, 5, 6}, {3, 2});
+  CHECK(two.find("'shape': (3, 2)") != std::string::npos);
+  CHECK_THROWS(subgoal::cli::npy_float64(std::vector<double>{1.0}, {2}));
+}
+
+#ifdef SUBGOAL_CLI_BINARY
+namespace {
+
+/// Runs the real binary through the shell; returns the exit status.
+int shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// Starts `subgoal ARGS` as a child process (stdout/stderr to /dev/null).
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    std::string binary = SUBGOAL_CLI_BINARY;
+    argv.push_back(binary.data());
+    std::vector<std::string> copy = args;
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(SUBGOAL_CLI_BINARY, argv.data());
+    std::_Exit(127);
+  }
+  return pid;
+}
+
+int wait_for(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::string> sweep_args(const fs::path& out, int seed) {
+  return {"compare",
+          "--envs",
+          "two-rooms,four-rooms",
+          "--sources",
+          "free-energy,betweenness",
+          "--runs",
+          "6",
+          "--episodes",
+          "12",
+          "--slips",
+          "0,0.33",
+          "--seed",
+          std::to_string(seed),
+          "--threads",
+          "2",
+          "--no-progress",
+          "--out",
+          out.string()};
+}
+
+std::size_t stored_units(const fs::path& out) {
+  const fs::path folder = out.parent_path() / ("." + out.filename().string() + ".resume");
+  std::size_t n = 0;
+  if (!fs::exists(folder)) return 0;
+  for (const auto& entry : fs::directory_iterator(folder))
+    n += entry.path().extension() == ".cbor" && entry.path().filename().string().rfind("unit-", 0) == 0;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("reliability: a failed write to standard output exits 1 with the reason") {
+  const std::string command = std::string(SUBGOAL_CLI_BINARY) + " list > /dev/full 2> /dev/null";
+  CHECK(shell(command) == 1);
+  const fs::path log = fresh_dir("reliability-stdout.log");
+  CHECK(shell(std::string(SUBGOAL_CLI_BINARY) + " list > /dev/full 2> " + log.string()) == 1);
+  CHECK(subgoal::read_file(log.string()).find("No space left on device") != std::string::npos);
+  fs::remove(log);
+  CHECK(shell(std::string(SUBGOAL_CLI_BINARY) + " list > /dev/null") == 0);
+}
+
+TEST_CASE("reliability: compare --resume after a kill redoes no completed run and is byte-identical") {
+  const fs::path reference = fresh_dir("reliability-resume-ref");
+  const fs::path out = fresh_dir("reliability-resume");
+  REQUIRE(wait_for(spawn(sweep_args(reference, 5))) == 0);
+  auto expected = snapshot(reference);
+  // Kill the sweep once a few runs are stored.
+  const pid_t pid = spawn(sweep_args(out, 5));
+  while (stored_units(out) < 3 && ::waitpid(pid, nullptr, WNOHANG) == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  wait_for(pid);
+  const std::size_t stored = stored_units(out);
+  CHECK(stored >= 3);
+  CHECK_FALSE(fs::exists(out));  // no set yet, and certainly not a partial one
+  // A different configuration cannot resume these runs.
+  auto other = sweep_args(out, 6);
+  other.push_back("--resume");
+  CHECK(wait_for(spawn(other)) == 2);
+  auto args = sweep_args(out, 5);
+  args.push_back("--resume");
+  REQUIRE(wait_for(spawn(args)) == 0);
+  auto got = snapshot(out);
+  // The manifests record the --out folder; everything else is byte-identical.
+  expected.erase("manifest.json");
+  got.erase("manifest.json");
+  CHECK(got == expected);
+  CHECK(siblings(out).empty());
+  fs::remove_all(reference);
+  fs::remove_all(out);
+}
+
+TEST_CASE("reliability: kill -9 at random points never leaves a mixed set; --resume completes it" *
+          doctest::test_suite("slow")) {
+  const fs::path out = fresh_dir("reliability-kill");
+  // The old set (seed 7) and the new one (seed 5), both written to the same folder.
+  const auto start = std::chrono::steady_clock::now();
+  REQUIRE(wait_for(spawn(sweep_args(out, 5))) == 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto new_set = snapshot(out);
+  REQUIRE(wait_for(spawn(sweep_args(out, 7))) == 0);
+  const auto old_set = snapshot(out);
+  REQUIRE(old_set != new_set);
+  std::mt19937 rng(20240601);
+  std::uniform_real_distribution<double> when(0.0, 1.1 * seconds);
+  int killed_mid_way = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    CAPTURE(trial);
+    // Each trial starts from the old set and kills the new sweep at a random moment.
+    REQUIRE(wait_for(spawn(sweep_args(out, 7))) == 0);
+    const pid_t pid = spawn(sweep_args(out, 5));
+    std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+    const bool finished = ::waitpid(pid, nullptr, WNOHANG) != 0;
+    if (!finished) {
+      ::kill(pid, SIGKILL);
+      wait_for(pid);
+      killed_mid_way += stored_units(out) > 0;
+    }
+    const auto seen = snapshot(out);
+    CHECK((seen == old_set || seen == new_set));
+    auto args = sweep_args(out, 5);
+    args.push_back("--resume");
+    REQUIRE(wait_for(spawn(args)) == 0);
+    CHECK(snapshot(out) == new_set);
+    CHECK(siblings(out).empty());
+  }
+  CHECK(killed_mid_way >= 10);
+  fs::remove_all(out);
+}
+#endif
