@@ -33,6 +33,7 @@ subgoal_test_suite(study subgoal::study subgoal::baselines)
 subgoal_test_suite(figures subgoal::figures)
 if(SUBGOAL_BUILD_APPS)
   subgoal_test_suite(apps subgoal_cli)
+  add_subdirectory(fuzz)
 endif()
 
 add_subdirectory(packaging)
