@@ -16,6 +16,15 @@ option(SUBGOAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PROJECT_
 option(SUBGOAL_WERROR "Treat warnings as errors" OFF)
 option(SUBGOAL_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(SUBGOAL_INSTALL "Generate the install target" ${PROJECT_IS_TOP_LEVEL})
+option(SUBGOAL_BUILD_FUZZERS "Build the libFuzzer harnesses of tests/fuzz (clang only)" OFF)
+if(SUBGOAL_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SUBGOAL_BUILD_FUZZERS needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Coverage instrumentation and sanitizers everywhere, so the fuzzer sees the parsers' branches.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 include(cmake/warnings.cmake)
