@@ -33,6 +33,7 @@ subgoal_test_suite(study subgoal::study subgoal::baselines)
 subgoal_test_suite(figures subgoal::figures)
 if(SUBGOAL_BUILD_APPS)
   subgoal_test_suite(apps subgoal_cli)
+  add_subdirectory(fuzz)
 endif()
 
 add_subdirectory(packaging)
@@ -43,4 +44,10 @@ if(SUBGOAL_BUILD_APPS AND SUBGOAL_PYTHON_AVAILABLE)
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${SUBGOAL_PYTHON_PATH} SUBGOAL_CLI=$<TARGET_FILE:subgoal>
                    ${SUBGOAL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300)
+endif()
+
+if(SUBGOAL_BUILD_APPS AND TARGET test_apps)
+  # The reliability tests also run the real binary (stdout to /dev/full, kill -9 of a sweep).
+  target_compile_definitions(test_apps PRIVATE SUBGOAL_CLI_BINARY="$<TARGET_FILE:subgoal>")
+  add_dependencies(test_apps subgoal)
 endif()
