@@ -70,6 +70,7 @@ struct OptionsCommandOptions {
   std::string schedule = "default";
   double discount = 0.9;
   double slip = 0.33;
+  std::string construction = "sutton-1999";
   std::string initiation = "region";
   int k = 25;
   std::string policy = "learned";
@@ -130,6 +131,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   world.slip = o.slip;
   world.validate();
   OptionBuildConfig build;
+  build.construction = parse_option_construction(o.construction);
   build.initiation = parse_initiation_kind(o.initiation);
   build.nearest_k = o.k;
   build.validate();
@@ -181,6 +183,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
                            {"schedule", o.schedule},
                            {"discount", o.discount},
                            {"slip", o.slip},
+                           {"construction", o.construction},
                            {"initiation", o.initiation},
                            {"k", o.k},
                            {"option_policy", o.policy},
@@ -192,12 +195,19 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   ensure_directory(o.out);
   nlohmann::json summary = nlohmann::json::array();
   std::vector<std::vector<std::string>> rows = {{"source", "subgoals", "options", "skipped (goal)",
-                                                 "skipped (unreached)", "mean |I|", "policy value vs planned"}};
+                                                 "skipped (unreached)", "mean |I|", "policy value vs planned",
+                                                 "min reach (slip 0)", fmt::format("min reach (slip {})", o.slip)}};
+  // Reach rates (share of starts that end at the subgoal, exact on the model) at slip 0 and at
+  // the run's slip.
+  GridWorldConfig slip_free = world;
+  slip_free.slip = 0.0;
+  const GridWorld env_slip_free(map, slip_free);
   for (const Built& b : all) {
     const OptionSet& set = b.options.options;
     save_options(fmt::format("{}/options-{}.json", o.out, b.label), set, *map);
     ensure_directory(fmt::format("{}/{}", o.out, b.label));
     double size = 0.0, ratio = 0.0;
+    double min_reach_slip_free = 1.0, min_reach = 1.0;
     int counted = 0;
     nlohmann::json list = nlohmann::json::array();
     for (std::size_t i = 0; i < b.values.size(); ++i) {
@@ -211,6 +221,10 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
       size += static_cast<double>(option.initiation_set().size());
       ratio += option_ratio;
       ++counted;
+      const double reach_slip_free = option_reach_rate(env_slip_free, option);
+      const double reach = option_reach_rate(env, option);
+      min_reach_slip_free = std::min(min_reach_slip_free, reach_slip_free);
+      min_reach = std::min(min_reach, reach);
       const Cell g = map->cell(option.subgoal());
       const std::string png = fmt::format("{}/option-{}-r{}c{}.png", b.label, i, g.row, g.col);
       plot::write_png(render_option(*map, option, b.values[i],
@@ -221,6 +235,8 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
                       {"subgoal", {g.row, g.col}},
                       {"initiation_size", option.initiation_set().size()},
                       {"value_vs_planned", option_ratio},
+                      {"reach_rate_slip0", reach_slip_free},
+                      {"reach_rate", reach},
                       {"png", png}});
     }
     summary.push_back({{"source", b.label},
@@ -233,7 +249,9 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
     rows.push_back({b.label, std::to_string(b.subgoals.size()), std::to_string(counted),
                     std::to_string(b.options.skipped_goal.size()), std::to_string(b.options.skipped_empty.size()),
                     counted ? fmt::format("{:.1f}", size / counted) : "-",
-                    counted ? fmt::format("{:.0f}%", 100.0 * ratio / counted) : "-"});
+                    counted ? fmt::format("{:.0f}%", 100.0 * ratio / counted) : "-",
+                    counted ? fmt::format("{:.1f}%", 100.0 * min_reach_slip_free) : "-",
+                    counted ? fmt::format("{:.1f}%", 100.0 * min_reach) : "-"});
   }
   const nlohmann::json doc = {{"command", "options"}, {"config", config}, {"sources", summary}};
   write_json(o.out + "/options.json", doc);
@@ -243,8 +261,9 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
     io.out << doc.dump(1) << "\n";
     return 0;
   }
-  io.out << fmt::format("options on {} after {} detection episodes (seed {}, p = {}, initiation {}, policies {})\n",
-                        map->name(), o.episodes, o.seed, o.slip, o.initiation, o.policy);
+  io.out << fmt::format(
+      "options on {} after {} detection episodes (seed {}, p = {}, construction {}, initiation {}, policies {})\n",
+      map->name(), o.episodes, o.seed, o.slip, o.construction, o.initiation, o.policy);
   io.out << format_table(rows);
   io.out << fmt::format(
       "wrote {}/options-<source>.json, one PNG per option in {}/<source>/, options.json, manifest.json\n", o.out,
@@ -270,6 +289,9 @@ Command make_options_command() {
                 ->capture_default_str();
             sub.add_option("--discount", o->discount, "detection SARSA discount, in [0, 1]")->capture_default_str();
             sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
+            sub.add_option("--construction", o->construction,
+                           "option construction: sutton-1999 (options ignore the goal) or goal-excluding")
+                ->capture_default_str();
             sub.add_option("--initiation", o->initiation, "initiation sets: region or nearest")->capture_default_str();
             sub.add_option("--k", o->k, "k of --initiation nearest, in [1, 100000]")->capture_default_str();
             sub.add_option("--option-policy", o->policy, "learned (from the run's experience) or planned (exact)")

@@ -46,6 +46,7 @@ struct TrainOptions {
   double goal_reward = 10.0;
   double wall_reward = -10.0;
   // options
+  std::string construction = "sutton-1999";
   std::string initiation = "region";
   int k = 25;
   std::string policy = "learned";
@@ -140,6 +141,7 @@ int run_train(const TrainOptions& o, Streams& io) {
   config.world.step_reward = o.step_reward;
   config.world.goal_reward = o.goal_reward;
   config.world.wall_reward = o.wall_reward;
+  config.build.construction = parse_option_construction(o.construction);
   config.build.initiation = parse_initiation_kind(o.initiation);
   config.build.nearest_k = o.k;
   config.policy = parse_policy_mode(o.policy);
@@ -209,7 +211,8 @@ int run_train(const TrainOptions& o, Streams& io) {
         {"goal_reward", o.goal_reward},
         {"wall_reward", o.wall_reward}}},
       {"options",
-       {{"initiation", o.initiation},
+       {{"construction", o.construction},
+        {"initiation", o.initiation},
         {"k", o.k},
         {"policy", o.policy},
         {"option_discount", config.learner.option_policy.discount},
@@ -404,6 +407,9 @@ Command make_train_command() {
         sub.add_option("--step-reward", o->step_reward, "reward of an ordinary step")->capture_default_str();
         sub.add_option("--goal-reward", o->goal_reward, "reward of the step into the goal")->capture_default_str();
         sub.add_option("--wall-reward", o->wall_reward, "reward of a wall bump")->capture_default_str();
+        sub.add_option("--construction", o->construction,
+                       "option construction: sutton-1999 (options ignore the goal) or goal-excluding")
+            ->capture_default_str();
         sub.add_option("--initiation", o->initiation, "initiation sets: region or nearest")->capture_default_str();
         sub.add_option("--k", o->k, "k of --initiation nearest, in [1, 100000]")->capture_default_str();
         sub.add_option("--option-policy", o->policy, "learned (from experience) or planned (exact, fixed)")

@@ -34,6 +34,17 @@ std::string_view initiation_kind_name(InitiationKind kind) noexcept {
   return initiation_names[kind == InitiationKind::region ? 0 : 1];
 }
 
+OptionConstruction parse_option_construction(std::string_view name) {
+  if (name == "sutton-1999") return OptionConstruction::sutton_1999;
+  if (name == "goal-excluding") return OptionConstruction::goal_excluding;
+  throw ConfigError("construction",
+                    fmt::format("unknown construction '{}' (allowed: sutton-1999, goal-excluding)", name));
+}
+
+std::string_view option_construction_name(OptionConstruction construction) noexcept {
+  return construction == OptionConstruction::sutton_1999 ? "sutton-1999" : "goal-excluding";
+}
+
 void OptionBuildConfig::validate() const {
   if (nearest_k < 1 || nearest_k > 100000) throw ConfigError("k", fmt::format("{} is outside [1, 100000]", nearest_k));
 }
@@ -50,26 +61,27 @@ BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& 
 
   // Hop distances to a subgoal are breadth-first searches on the reversed observed graph.
   const CompactGraph backward = reversed(compact_graph(experience, GraphKind::directed));
+  const bool exclude_goal = config.construction == OptionConstruction::goal_excluding;
   BuiltOptions built{OptionSet(n, num_actions), {}, {}, {}};
   for (StateId g : sorted) {
-    if (g == goal) {  // an option to the task's goal would encode the task itself
+    if (exclude_goal && g == goal) {  // an option to the task's goal would encode the task itself
       built.skipped_goal.push_back(g);
       continue;
     }
     std::vector<StateId> initiation;
     if (config.initiation == InitiationKind::region) {
-      // The other subgoals and the goal stop the search; the other subgoals still belong to the
-      // region (the agent can start there), the terminal goal never does.
+      // The other subgoals (and, excluding the goal, the goal) stop the search; the other
+      // subgoals still belong to the region (the agent can start there), the excluded goal never does.
       std::vector<StateId> blockers;
       for (StateId h : sorted)
         if (h != g) blockers.push_back(h);
-      blockers.push_back(goal);
+      if (exclude_goal) blockers.push_back(goal);
       const std::vector<int> distance = hops_to(backward, g, blockers);
       std::vector<unsigned char> in_region(static_cast<std::size_t>(n), 0);
       for (StateId s = 0; s < n; ++s)
         if (distance[static_cast<std::size_t>(s)] > 0) in_region[static_cast<std::size_t>(s)] = 1;
       for (StateId h : sorted) {
-        if (h == g || h == goal) continue;
+        if (h == g || (exclude_goal && h == goal)) continue;
         for (const TransitionCounts::Arc& arc : experience.arcs(h))
           if (arc.to == g || in_region[static_cast<std::size_t>(arc.to)]) {
             initiation.push_back(h);
@@ -80,7 +92,8 @@ BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& 
         if (in_region[static_cast<std::size_t>(s)]) initiation.push_back(s);
     } else {
       const StateId blocked[1] = {goal};
-      const std::vector<int> distance = hops_to(backward, g, blocked);
+      const std::vector<int> distance =
+          hops_to(backward, g, exclude_goal ? std::span<const StateId>(blocked) : std::span<const StateId>());
       std::vector<std::pair<int, StateId>> ranked;
       for (StateId s = 0; s < n; ++s)
         if (distance[static_cast<std::size_t>(s)] > 0) ranked.emplace_back(distance[static_cast<std::size_t>(s)], s);

@@ -36,6 +36,9 @@ OptionPolicyLearner::OptionPolicyLearner(const OptionSet& options, OptionPolicyC
     subgoals_.push_back(options[o].subgoal());
     q_.emplace_back(static_cast<std::size_t>(num_states_ * num_actions_), 0.0);
   }
+  stayed_.assign(static_cast<std::size_t>(num_states_ * num_actions_), 0);
+  moved_.assign(static_cast<std::size_t>(num_states_ * num_actions_), 0);
+  scratch_.assign(static_cast<std::size_t>(num_actions_), 0.0);
 }
 
 void OptionPolicyLearner::learn(const Transition& t, OptionSet& options) noexcept {
@@ -43,6 +46,8 @@ void OptionPolicyLearner::learn(const Transition& t, OptionSet& options) noexcep
   const double gamma = config_.discount;
   const double lr = config_.learning_rate;
   const std::size_t na = static_cast<std::size_t>(num_actions_);
+  const std::size_t base = static_cast<std::size_t>(t.state) * na;
+  (t.next_state == t.state ? stayed_ : moved_)[base + static_cast<std::size_t>(t.action)] += 1;
   for (std::size_t i = 0; i < q_.size(); ++i) {
     Option& option = options[first_ + static_cast<int>(i)];
     if (!option.can_start(t.state)) continue;
@@ -58,7 +63,18 @@ void OptionPolicyLearner::learn(const Transition& t, OptionSet& options) noexcep
     }
     double* row = q.data() + static_cast<std::size_t>(t.state) * na;
     row[t.action] += lr * (target - row[t.action]);
-    option.set_greedy_policy(t.state, {row, na});
+    // Leave out the bumps when the experience at s shows a move that makes progress (see the
+    // class comment); bumps stay candidates when nothing better was seen.
+    bool progress = false;
+    for (std::size_t a = 0; a < na; ++a)
+      if (moved_[base + a] > stayed_[base + a] && row[a] > 0.0) progress = true;
+    if (!progress) {
+      option.set_greedy_policy(t.state, {row, na});
+      continue;
+    }
+    for (std::size_t a = 0; a < na; ++a)
+      scratch_[a] = stayed_[base + a] >= moved_[base + a] && stayed_[base + a] > 0 ? -1.0 : row[a];
+    option.set_greedy_policy(t.state, scratch_);
   }
 }
 

@@ -51,11 +51,27 @@ TEST_CASE("the model graph of the corridor links neighbours and nothing leaves t
   CHECK(g.count(3, 4) > 0.0);
 }
 
+namespace {
+OptionBuildConfig goal_excluding() {
+  OptionBuildConfig config;
+  config.construction = OptionConstruction::goal_excluding;
+  return config;
+}
+}  // namespace
+
+TEST_CASE("construction presets parse by name and the default is Sutton, Precup and Singh's") {
+  CHECK(parse_option_construction("sutton-1999") == OptionConstruction::sutton_1999);
+  CHECK(parse_option_construction("goal-excluding") == OptionConstruction::goal_excluding);
+  CHECK(option_construction_name(OptionConstruction::goal_excluding) == "goal-excluding");
+  CHECK(OptionBuildConfig{}.construction == OptionConstruction::sutton_1999);
+  CHECK_THROWS_AS(parse_option_construction("paper"), ConfigError);
+}
+
 TEST_CASE("region initiation sets stop at the other subgoals and at the goal") {
   // 0 S, 1, 2 D, 3, 4 D, 5, 6 G
   const GridWorld env(doorway_corridor_map());
   const TransitionCounts g = model_transition_counts(env);
-  const BuiltOptions built = build_options({4, 2}, g, 6, 4);
+  const BuiltOptions built = build_options({4, 2}, g, 6, 4, goal_excluding());
   REQUIRE(built.options.num_extended() == 2);
   CHECK(built.built == SubgoalList{2, 4});
   // To 2: its own rooms {0, 1} and {3}, plus the other doorway 4 (it borders 3), never 5 or 6.
@@ -65,6 +81,27 @@ TEST_CASE("region initiation sets stop at the other subgoals and at the goal") {
   CHECK(built.options[5].termination(6) == 1.0);
   CHECK(built.options[5].termination(1) == 1.0);  // leaving the set ends the option
   CHECK(built.options[5].termination(5) == 0.0);
+}
+
+TEST_CASE("sutton-1999: the goal does not stop the search and a subgoal at the goal gets its option") {
+  // 0 S, 1, 2 D, 3, 4 D, 5, 6 G; on an observed graph where the agent also walked out of 6.
+  TransitionCounts g(7);
+  for (StateId s = 0; s < 6; ++s) {
+    g.add(s, s + 1);
+    g.add(s + 1, s);
+  }
+  const BuiltOptions built = build_options({4, 2, 6}, g, 6, 4);
+  CHECK(built.built == SubgoalList{2, 4, 6});
+  CHECK(built.skipped_goal.empty());
+  // To 4: {3}, {5} and the goal cell 6 beyond it, plus the doorways 2 and 6 as starting points.
+  CHECK(built.options[5].initiation_set() == std::vector<StateId>{2, 3, 5, 6});
+  // The option to the goal itself: the room {5} and the doorway 4.
+  CHECK(built.options[6].subgoal() == 6);
+  CHECK(built.options[6].initiation_set() == std::vector<StateId>{4, 5});
+  // The same graph, goal excluded: 6 blocks, and gets no option.
+  const BuiltOptions excluded = build_options({4, 2, 6}, g, 6, 4, goal_excluding());
+  CHECK(excluded.built == SubgoalList{2, 4});
+  CHECK(excluded.options[5].initiation_set() == std::vector<StateId>{2, 3, 5});
 }
 
 TEST_CASE("nearest initiation sets take the k closest states, ties to the lower id") {
@@ -87,7 +124,7 @@ TEST_CASE("no option is built for the task's goal or for a subgoal nobody reache
   TransitionCounts observed(env.num_states());
   observed.add(0, 1);
   observed.add(1, 2);
-  const BuiltOptions built = build_options({6, 2, 5, 2}, observed, 6, 4);
+  const BuiltOptions built = build_options({6, 2, 5, 2}, observed, 6, 4, goal_excluding());
   CHECK(built.built == SubgoalList{2});
   CHECK(built.skipped_goal == SubgoalList{6});
   CHECK(built.skipped_empty == SubgoalList{5});
@@ -101,7 +138,7 @@ TEST_CASE("with the four-rooms hallways, region options are Sutton, Precup and S
   const GridMap& map = env.map();
   const SubgoalList hallways = oracle_subgoals(env);
   REQUIRE(hallways == SubgoalList{id(map, 3, 6), id(map, 6, 2), id(map, 7, 9), id(map, 10, 6)});
-  const BuiltOptions built = build_options(hallways, model_transition_counts(env), map.goal(), 4);
+  const BuiltOptions built = build_options(hallways, model_transition_counts(env), map.goal(), 4, goal_excluding());
   REQUIRE(built.options.num_extended() == 4);
   // The option to the top hallway (3,6): the top-left room (rows 1-5, cols 1-5), the top-right
   // room (rows 1-6, cols 7-11), and the other hallways of those rooms, (6,2) and (7,9).

@@ -35,9 +35,29 @@ InitiationKind parse_initiation_kind(std::string_view name);
 /// The name of a construction.
 std::string_view initiation_kind_name(InitiationKind kind) noexcept;
 
-/// How options are built from subgoals. Defaults: the region construction, k = 25 (about one room
-/// of the benchmark maps) for the nearest construction.
+/// How the task's goal enters the construction (docs/options.md, "Constructions"; the default is
+/// chosen in docs/decisions.md).
+enum class OptionConstruction {
+  /// Sutton, Precup & Singh (1999): options ignore the task's goal. An option is built for every
+  /// subgoal, the goal included (their G1 experiment puts the goal at a hallway and uses the
+  /// option to it), and the goal does not stop the initiation-set search. Termination: at the
+  /// subgoal or on leaving the initiation set (the task still ends the episode at its goal).
+  sutton_1999,
+  /// The goal is kept out of every option: it stops the initiation-set search, is never in an
+  /// initiation set, and a subgoal equal to the goal gets no option (it would encode the task).
+  goal_excluding,
+};
+
+/// "sutton-1999" or "goal-excluding"; throws ConfigError("construction", ...) otherwise.
+OptionConstruction parse_option_construction(std::string_view name);
+/// The name of a construction preset.
+std::string_view option_construction_name(OptionConstruction construction) noexcept;
+
+/// How options are built from subgoals. Defaults: the Sutton-1999 construction (chosen from
+/// measurements, docs/decisions.md), the region initiation sets, k = 25 (about one room of the
+/// benchmark maps) for the nearest construction.
 struct OptionBuildConfig {
+  OptionConstruction construction = OptionConstruction::sutton_1999;
   InitiationKind initiation = InitiationKind::region;
   int nearest_k = 25;  ///< k of InitiationKind::nearest, in [1, 100000]
   /// Throws ConfigError naming the parameter and its range.
@@ -48,13 +68,15 @@ struct OptionBuildConfig {
 struct BuiltOptions {
   OptionSet options;          ///< primitives + one option per built subgoal, in subgoal order
   SubgoalList built;          ///< the subgoals that got an option (ascending)
-  SubgoalList skipped_goal;   ///< subgoals equal to the task's goal (such an option would encode the task)
+  SubgoalList skipped_goal;   ///< subgoals equal to the task's goal (goal-excluding construction only)
   SubgoalList skipped_empty;  ///< subgoals with an empty initiation set (never reached in the graph)
 };
 
 /// Builds one `Option::to_subgoal` option per subgoal (sorted and deduplicated first).
-/// Termination: at the subgoal and on leaving the initiation set. The task's goal (terminal) is
-/// never in an initiation set and never passed through; a subgoal equal to the goal is skipped.
+/// Termination: at the subgoal and on leaving the initiation set. With
+/// `OptionConstruction::goal_excluding` the task's goal (terminal) is never in an initiation set
+/// and never passed through, and a subgoal equal to the goal is skipped; with `sutton_1999` the goal
+/// is an ordinary cell of the graph and the subgoal equal to it gets its option.
 /// Policies are left uniform; learn them (`learn_option_policies`, `OptionPolicyLearner`) or plan
 /// them (`plan_option_policies`). Throws std::out_of_range for subgoal or goal ids outside the
 /// graph, ConfigError for a bad config. Complexity O(|subgoals| (S + E + S log S)).

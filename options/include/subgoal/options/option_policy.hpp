@@ -52,6 +52,14 @@ struct OptionPolicyConfig {
 /// option the agent was executing (off-policy, as intra-option learning allows), and its policy
 /// row at t.state becomes greedy in its values (ties split evenly).
 /// Values start at 0, so an unexplored option's policy is uniform.
+///
+/// Wall bumps. A bump (s' = s) bootstraps on the option's own value at s, so with few samples of
+/// the move that makes progress its noisy estimate can lie above that move's, and the greedy
+/// policy then keeps bumping (at slip 0 forever: the hallway (10,6) of four-rooms after a
+/// 50-episode detection run at slip 0.33). The learner therefore counts, per (s, a), the observed
+/// outcomes that stayed at s and those that moved; an action whose outcomes mostly stayed is
+/// left out of the greedy set at s whenever another action there mostly moved and has a positive
+/// value (the experience shows a move that makes progress).
 class OptionPolicyLearner {
  public:
   /// Tables for every subgoal option of `options` (sizes only; the options are not kept).
@@ -75,7 +83,64 @@ class OptionPolicyLearner {
   int first_;  // id of the first subgoal option
   std::vector<StateId> subgoals_;
   std::vector<std::vector<double>> q_;  // per subgoal option, num_states x num_actions
+  std::vector<int> stayed_;             // num_states x num_actions: observed outcomes with s' = s
+  std::vector<int> moved_;              // num_states x num_actions: observed outcomes with s' != s
+  std::vector<double> scratch_;         // one row of values without the bumps
 };
+
+/// Probability that an option, started in s, reaches its subgoal before it leaves its initiation
+/// set or the task ends (exact: the absorbing chain of the option's own policy on `model`,
+/// iterated from 0 until the largest change is below `tolerance` or 100000 sweeps; a policy that
+/// loops forever gets 0). One entry per state, 0 outside the initiation set.
+template <TabularModel Model>
+std::vector<double> option_reach_probabilities(const Model& model, const Option& option, double tolerance = 1e-12) {
+  if (model.num_states() != option.num_states() || model.num_actions() != option.num_actions())
+    throw ConfigError("options", "the option was built for another environment");
+  const int na = option.num_actions();
+  const StateId g = option.subgoal();
+  std::vector<double> p(static_cast<std::size_t>(option.num_states()), 0.0);
+  std::vector<std::vector<Outcome>> outcomes(static_cast<std::size_t>(option.num_states() * na));
+  for (StateId s : option.initiation_set())
+    for (ActionId a = 0; a < na; ++a)
+      if (option.probability(s, a) > 0.0) outcomes[static_cast<std::size_t>(s * na + a)] = model.outcomes(s, a);
+  for (int sweep = 0; sweep < 100000; ++sweep) {
+    double change = 0.0;
+    for (StateId s : option.initiation_set()) {
+      if (s == g) continue;
+      double total = 0.0;
+      for (ActionId a = 0; a < na; ++a) {
+        const double pa = option.probability(s, a);
+        if (pa <= 0.0) continue;
+        for (const Outcome& out : outcomes[static_cast<std::size_t>(s * na + a)]) {
+          if (out.next_state == g)
+            total += pa * out.probability;
+          else if (!out.terminated && option.can_start(out.next_state) && option.termination(out.next_state) < 1.0)
+            total += pa * out.probability * p[static_cast<std::size_t>(out.next_state)];
+        }
+      }
+      change = std::max(change, std::abs(total - p[static_cast<std::size_t>(s)]));
+      p[static_cast<std::size_t>(s)] = total;
+    }
+    if (change < tolerance) break;
+  }
+  return p;
+}
+
+/// The reach rate of an option: the mean of `option_reach_probabilities` over the starts of its
+/// initiation set (the subgoal itself excluded), i.e. the expected share of starts that end at
+/// the subgoal. 1 for an option whose initiation set is only its subgoal.
+template <TabularModel Model>
+double option_reach_rate(const Model& model, const Option& option) {
+  const std::vector<double> p = option_reach_probabilities(model, option);
+  double total = 0.0;
+  int starts = 0;
+  for (StateId s : option.initiation_set()) {
+    if (s == option.subgoal()) continue;
+    total += p[static_cast<std::size_t>(s)];
+    ++starts;
+  }
+  return starts == 0 ? 1.0 : total / static_cast<double>(starts);
+}
 
 /// Learns the subgoal options' policies offline from a transition log (e.g.
 /// `ExperienceRecorder::transitions()` of a detection run): `config.replay_passes` passes of
