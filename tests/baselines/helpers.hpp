@@ -186,8 +186,8 @@ inline void feed_path(SubgoalSource& source, std::initializer_list<StateId> path
 
 /// One "episode" holding every deterministic move between 4-adjacent free cells, in both
 /// directions: the full transition graph of the map (for graph sources only; the transitions are
-/// not one continuous trajectory).
-inline void feed_all_moves(SubgoalSource& source) {
+/// not one continuous trajectory), then `bumps` self-transitions (wall bumps) at `bumper`.
+inline void feed_all_moves(SubgoalSource& source, StateId bumper = 0, int bumps = 0) {
   const GridMap& map = source.map();
   const int n = map.num_states();
   std::vector<double> table(static_cast<std::size_t>(n * source.context().num_actions), 0.0);
@@ -203,6 +203,7 @@ inline void feed_all_moves(SubgoalSource& source) {
       }
     }
   }
+  for (int i = 0; i < bumps; ++i) source.observe({bumper, 0, -1.0, bumper, false, false}, view);
   source.end_episode();
 }
 

@@ -24,26 +24,6 @@ constexpr std::string_view three_small_rooms_text =
 
 StateId state_at(const GridMap& map, int row, int col) { return *map.state_at({row, col}); }
 
-// Every move between free cells once (as test::feed_all_moves), plus `bumps` self-transitions
-// (wall bumps) at `bumper`, all in one episode started at the map's start.
-void feed_all_moves_with_bumps(SubgoalSource& source, StateId bumper, int bumps) {
-  const GridMap& map = source.map();
-  const int n = map.num_states();
-  std::vector<double> table(static_cast<std::size_t>(n * source.context().num_actions), 0.0);
-  const QTableView view{table.data(), n, source.context().num_actions, 0.1};
-  source.begin_episode(map.start(), view);
-  const int dr[4] = {-1, 1, 0, 0};
-  const int dc[4] = {0, 0, -1, 1};
-  for (StateId s = 0; s < n; ++s) {
-    for (int a = 0; a < 4; ++a) {
-      const Cell c = map.cell(s);
-      if (auto t = map.state_at({c.row + dr[a], c.col + dc[a]})) source.observe({s, a, -1.0, *t, false, false}, view);
-    }
-  }
-  for (int i = 0; i < bumps; ++i) source.observe({bumper, 0, -1.0, bumper, false, false}, view);
-  source.end_episode();
-}
-
 }  // namespace
 
 TEST_CASE("q-cut: corridor walked once, the cut nearest the start region") {
@@ -209,18 +189,18 @@ TEST_CASE("q-cut: wall bumps at the door move the cut to the door's exit unless 
   with.segmented = false;
   with.count_bumps = true;
   QCutSource counted(test::context_for(map), with);
-  feed_all_moves_with_bumps(counted, 9, 3);
+  test::feed_all_moves(counted, 9, 3);
   CHECK(counted.last_cut().value == doctest::Approx(0.2));
   CHECK(counted.subgoals() == SubgoalList{10});
   QCutConfig without = with;
   without.count_bumps = false;
   QCutSource excluded(test::context_for(map), without);
-  feed_all_moves_with_bumps(excluded, 9, 3);
+  test::feed_all_moves(excluded, 9, 3);
   CHECK(excluded.last_cut().value == doctest::Approx(0.25));
   CHECK(excluded.subgoals() == SubgoalList{9});
   // Two bumps: 1/4 against 1/4, two minimum cuts; the one nearest the source (into the door).
   QCutSource tie(test::context_for(map), with);
-  feed_all_moves_with_bumps(tie, 9, 2);
+  test::feed_all_moves(tie, 9, 2);
   CHECK(tie.subgoals() == SubgoalList{9});
 }
 

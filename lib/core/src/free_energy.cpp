@@ -204,7 +204,7 @@ FreeEnergyConfig FreeEnergyConfig::from_params(const ParamMap& params) {
   FreeEnergyConfig c;
   c.alpha = reader.real("alpha", c.alpha, 1e-9, 1e9);
   c.beta = reader.real("beta", c.beta, 1e-9, 1e9);
-  c.nu = reader.real("nu", c.nu, 1e-12, 2.999999);
+  c.nu = reader.real("nu", c.nu, 0.0, 3.0);  // the open interval (0, 3) is enforced by validate()
   c.aggregation_radius = reader.real("L", c.aggregation_radius, 1e-9, 1e6);
   c.tie_tolerance = reader.real("tie-tolerance", c.tie_tolerance, 0.0, 1.0);
   c.postprocess = read_postprocess(reader);
