@@ -2,6 +2,8 @@
 // detection latency, stability, and the mean with its 95% interval.
 #include <doctest/doctest.h>
 
+#include <stdexcept>
+
 #include <cmath>
 #include <vector>
 
@@ -180,35 +182,75 @@ TEST_CASE("metrics: subgoal_change_rate") {
   CHECK(subgoal_change_rate(H{}) == 0.0);
 }
 
-TEST_CASE("metrics: mean_interval (normal 95% interval), NaN skipped") {
-  // {1,2,3,4}: mean 2.5, sd = sqrt(5/3), half-width 1.96 sd / 2.
+TEST_CASE("metrics: mean_interval is the Student-t 95% interval, NaN skipped, clipped to the range") {
+  // t(0.975; 3) = 3.182446305284263 (tables); {1,2,3,4}: mean 2.5, sd = sqrt(5/3).
+  CHECK(student_t_975(3) == doctest::Approx(3.182446305284263).epsilon(1e-12));
+  CHECK(student_t_975(1) == doctest::Approx(12.706204736174698).epsilon(1e-12));
+  CHECK(student_t_975(9) == doctest::Approx(2.2621571627982).epsilon(1e-12));
+  CHECK(student_t_975(100000) == doctest::Approx(1.959963984540054).epsilon(1e-4));
+  CHECK_THROWS_AS(student_t_975(0), std::invalid_argument);
   const double v[] = {1, 2, 3, 4};
   const Interval i = mean_interval(v);
   CHECK(i.n == 4);
   CHECK(i.mean == 2.5);
-  const double half = 1.96 * std::sqrt(5.0 / 3.0) / 2.0;
-  CHECK(i.lo == doctest::Approx(2.5 - half).epsilon(1e-14));
-  CHECK(i.hi == doctest::Approx(2.5 + half).epsilon(1e-14));
+  const double half = 3.182446305284263 * std::sqrt(5.0 / 3.0) / 2.0;
+  CHECK(i.lo == doctest::Approx(2.5 - half).epsilon(1e-12));
+  CHECK(i.hi == doctest::Approx(2.5 + half).epsilon(1e-12));
+  // The same values in [0, 4]: the interval is cut at 0 (2.5 - 2.05 = 0.45 stays), at 4 it is cut.
+  const Interval c = mean_interval(v, Range{0.0, 4.0});
+  CHECK(c.lo == doctest::Approx(2.5 - half).epsilon(1e-12));
+  CHECK(c.hi == 4.0);
+  CHECK(c.mean == i.mean);
   const double w[] = {1, std::nan(""), 2, 3, 4, std::nan("")};
   const Interval j = mean_interval(w);
   CHECK(j.n == 4);
   CHECK(j.mean == 2.5);
   CHECK(j.lo == doctest::Approx(i.lo).epsilon(1e-14));
+  // One value: a mean but no interval.
   const double one[] = {7};
   const Interval k = mean_interval(one);
   CHECK(k.n == 1);
   CHECK(k.mean == 7);
-  CHECK(k.lo == 7);
-  CHECK(k.hi == 7);
+  CHECK(std::isnan(k.lo));
+  CHECK(std::isnan(k.hi));
   const Interval e = mean_interval({});
   CHECK(e.n == 0);
   CHECK(std::isnan(e.mean));
   const double only_nan[] = {std::nan("")};
   CHECK(std::isnan(mean_interval(only_nan).mean));
-  // A Bernoulli sample: 380 ones in 1000 -> sd = sqrt(0.38 * 0.62 * 1000/999).
+  // Precision-like values over 10 runs near 1: the normal approximation would pass 1, this does not.
+  const double high[] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 0.2};
+  const Interval h = mean_interval(high, unit_range);
+  CHECK(h.hi == 1.0);
+  CHECK(h.lo < h.mean);
+  CHECK(h.lo >= 0.0);
+}
+
+TEST_CASE("metrics: proportion_interval is the Wilson 95% score interval, inside [0, 1]") {
+  // 380 of 1000: Wilson (z = 1.96) from the textbook formula.
   std::vector<double> b(1000, 0.0);
   std::fill(b.begin(), b.begin() + 380, 1.0);
-  const Interval bi = mean_interval(b);
+  const Interval bi = proportion_interval(b);
   CHECK(bi.mean == doctest::Approx(0.38).epsilon(1e-14));
-  CHECK(bi.hi - bi.mean == doctest::Approx(1.96 * std::sqrt(0.38 * 0.62 * 1000.0 / 999.0 / 1000.0)).epsilon(1e-12));
+  CHECK(bi.lo == doctest::Approx(0.3504293063571445).epsilon(1e-9));
+  CHECK(bi.hi == doctest::Approx(0.4104891156793888).epsilon(1e-9));
+  // 0 of 10 and 10 of 10: informative, never outside [0, 1]. Wilson 0/10: [0, 0.2775].
+  const std::vector<double> none(10, 0.0), all(10, 1.0);
+  const Interval z = proportion_interval(none), a = proportion_interval(all);
+  CHECK(z.lo == 0.0);
+  CHECK(z.hi == doctest::Approx(0.2775327998628892).epsilon(1e-9));
+  CHECK(a.hi == 1.0);
+  CHECK(a.lo == doctest::Approx(1 - 0.2775327998628892).epsilon(1e-9));
+  // 1 of 2: symmetric around 0.5; a single outcome still has an interval.
+  const double half[] = {1, 0};
+  const Interval h = proportion_interval(half);
+  CHECK(h.lo == doctest::Approx(1 - h.hi).epsilon(1e-12));
+  const double single[] = {1};
+  CHECK(proportion_interval(single).lo > 0.0);
+  // The mean is the same number mean_interval gives (the point estimates do not depend on the interval).
+  CHECK(proportion_interval(b).mean == mean_interval(b).mean);
+  const double bad[] = {0.5};
+  CHECK_THROWS_AS(proportion_interval(bad), std::invalid_argument);
+  const double nan_only[] = {std::nan("")};
+  CHECK(proportion_interval(nan_only).n == 0);
 }

@@ -258,15 +258,15 @@ ContinuousReport run_continuous_experiment(const ContinuousExperimentConfig& con
         mass.push_back(run.checkpoints[i].concentration[k].mass_share);
         visit.push_back(run.checkpoints[i].concentration[k].visit_share);
       }
-      cs.mass_share.push_back(mean_interval(mass));
-      cs.visit_share.push_back(mean_interval(visit));
+      cs.mass_share.push_back(mean_interval(mass, unit_range));
+      cs.visit_share.push_back(mean_interval(visit, unit_range));
     }
-    cs.events = mean_interval(events);
-    cs.precision_exact = mean_interval(p0);
-    cs.recall_exact = mean_interval(r0);
-    cs.precision_near = mean_interval(p1);
-    cs.recall_near = mean_interval(r1);
-    cs.detected = mean_interval(detected);
+    cs.events = mean_interval(events, non_negative);
+    cs.precision_exact = mean_interval(p0, unit_range);
+    cs.recall_exact = mean_interval(r0, unit_range);
+    cs.precision_near = mean_interval(p1, unit_range);
+    cs.recall_near = mean_interval(r1, unit_range);
+    cs.detected = mean_interval(detected, non_negative);
     cs.subgoals_total = detect_regions(cs.binned_total, report.bins, report.free_bins, config.postprocess).first;
     report.checkpoints.push_back(std::move(cs));
   }
@@ -279,8 +279,8 @@ ContinuousReport run_continuous_experiment(const ContinuousExperimentConfig& con
       steps.push_back(static_cast<double>(s.steps));
     }
     report.returns.push_back(mean_interval(ret));
-    report.success.push_back(mean_interval(ok));
-    report.episode_steps.push_back(mean_interval(steps));
+    report.success.push_back(proportion_interval(ok));
+    report.episode_steps.push_back(mean_interval(steps, Range{1.0, std::numeric_limits<double>::infinity()}));
   }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return report;

@@ -306,8 +306,9 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
     }
   });
 
-  // Phase 3: summaries over runs.
+  // Phase 3: summaries over runs. Every episode takes at least one step.
   const int window = config.near_optimal_window;
+  const Range at_least_one_step{1.0, std::numeric_limits<double>::infinity()};
   for (ConfigurationResult& r : result.results) {
     const double optimal = result.tasks[r.task].optimal_steps;
     std::vector<double> column(static_cast<std::size_t>(runs));
@@ -315,7 +316,7 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
     for (int e = 0; e < config.episodes; ++e) {
       for (int run = 0; run < runs; ++run)
         column[static_cast<std::size_t>(run)] = r.steps[static_cast<std::size_t>(run)][static_cast<std::size_t>(e)];
-      r.curve.push_back(mean_interval(column));
+      r.curve.push_back(mean_interval(column, at_least_one_step));
     }
     std::vector<double> area, reach, final_steps;
     for (const std::vector<double>& curve : r.steps) {
@@ -325,9 +326,9 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
       r.runs_near_optimal += e ? 1 : 0;
       final_steps.push_back(area_under_curve(std::span<const double>(curve).last(static_cast<std::size_t>(window))));
     }
-    r.area = mean_interval(area);
-    r.episodes_to_near_optimal = mean_interval(reach);
-    r.final_steps = mean_interval(final_steps);
+    r.area = mean_interval(area, at_least_one_step);
+    r.episodes_to_near_optimal = mean_interval(reach, Range{1.0, static_cast<double>(config.episodes)});
+    r.final_steps = mean_interval(final_steps, at_least_one_step);
   }
   return result;
 }

@@ -126,16 +126,17 @@ SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry,
             hit.push_back(hits_any_doorway(cells.back(), truth, 1) ? 1.0 : 0.0);
           }
           for (int tol = 0; tol < 2; ++tol) {
-            row.precision[tol] = mean_interval(precision[tol]);
-            row.recall[tol] = mean_interval(recall[tol]);
-            row.f1[tol] = mean_interval(f1[tol]);
-            row.path_recall[tol] = mean_interval(path[tol]);
+            row.precision[tol] = mean_interval(precision[tol], unit_range);
+            row.recall[tol] = mean_interval(recall[tol], unit_range);
+            row.f1[tol] = mean_interval(f1[tol], unit_range);
+            row.path_recall[tol] = mean_interval(path[tol], unit_range);
           }
-          row.detected = mean_interval(detected);
-          row.latency = mean_interval(latency);
+          row.detected = mean_interval(detected, non_negative);
+          // Latency is an episode number in [1, checkpoint].
+          row.latency = mean_interval(latency, Range{1.0, static_cast<double>(checkpoint)});
           row.latency_defined = static_cast<double>(latency_count) / config.runs;
-          row.change_rate = mean_interval(change);
-          row.hit = mean_interval(hit);
+          row.change_rate = mean_interval(change, unit_range);
+          row.hit = proportion_interval(hit);
           out.metrics.push_back(row);
         }
       }

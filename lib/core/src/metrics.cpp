@@ -1,8 +1,12 @@
 #include "subgoal/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <stdexcept>
+
+#include <boost/math/distributions/students_t.hpp>
 
 #include "subgoal/grid_world.hpp"
 
@@ -125,7 +129,15 @@ double subgoal_change_rate(std::span<const SubgoalList> history) {
   return static_cast<double>(changes) / static_cast<double>(history.size() - 1);
 }
 
-Interval mean_interval(std::span<const double> values) {
+double student_t_975(int dof) {
+  if (dof < 1) throw std::invalid_argument("student_t_975: the degrees of freedom must be at least 1");
+  const boost::math::students_t distribution(static_cast<double>(dof));
+  return boost::math::quantile(boost::math::complement(distribution, 0.025));
+}
+
+namespace {
+/// Sum / n over the non-NaN values, in input order (the point estimate every interval shares).
+Interval mean_only(std::span<const double> values) {
   Interval r;
   double sum = 0.0;
   for (double v : values)
@@ -133,18 +145,38 @@ Interval mean_interval(std::span<const double> values) {
       sum += v;
       ++r.n;
     }
-  if (r.n == 0) {
-    r.mean = r.lo = r.hi = std::numeric_limits<double>::quiet_NaN();
-    return r;
-  }
-  r.mean = sum / r.n;
+  r.lo = r.hi = std::numeric_limits<double>::quiet_NaN();
+  r.mean = r.n == 0 ? std::numeric_limits<double>::quiet_NaN() : sum / r.n;
+  return r;
+}
+}  // namespace
+
+Interval mean_interval(std::span<const double> values, Range range) {
+  Interval r = mean_only(values);
+  if (r.n < 2) return r;
   double ss = 0.0;
   for (double v : values)
     if (!std::isnan(v)) ss += (v - r.mean) * (v - r.mean);
-  const double sd = r.n > 1 ? std::sqrt(ss / (r.n - 1)) : 0.0;
-  const double half = 1.96 * sd / std::sqrt(static_cast<double>(r.n));
-  r.lo = r.mean - half;
-  r.hi = r.mean + half;
+  const double sd = std::sqrt(ss / (r.n - 1));
+  const double half = student_t_975(r.n - 1) * sd / std::sqrt(static_cast<double>(r.n));
+  r.lo = std::max(range.lo, r.mean - half);
+  r.hi = std::min(range.hi, r.mean + half);
+  return r;
+}
+
+Interval proportion_interval(std::span<const double> outcomes) {
+  for (double v : outcomes)
+    if (!std::isnan(v) && v != 0.0 && v != 1.0)
+      throw std::invalid_argument("proportion_interval: every outcome must be 0, 1 or NaN");
+  Interval r = mean_only(outcomes);
+  if (r.n == 0) return r;
+  // Wilson score interval: centre (p + z^2/2n) / (1 + z^2/n), half-width z/(1 + z^2/n) sqrt(p(1-p)/n + z^2/4n^2).
+  const double z = 1.959963984540054, n = r.n, p = r.mean, z2 = z * z;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = z / (1 + z2 / n) * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n));
+  // At 0 and n successes the bound is exactly 0 (1); rounding would leave it a hair inside.
+  r.lo = p == 0.0 ? 0.0 : std::clamp(centre - half, 0.0, 1.0);
+  r.hi = p == 1.0 ? 1.0 : std::clamp(centre + half, 0.0, 1.0);
   return r;
 }
 

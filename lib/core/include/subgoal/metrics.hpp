@@ -3,6 +3,7 @@
 /// Detector metrics of DESIGN.md: precision, recall and F1 at a Chebyshev tolerance, recall over
 /// the doorways on a shortest start-goal path, detection latency and stability.
 
+#include <limits>
 #include <optional>
 #include <span>
 #include <vector>
@@ -52,14 +53,36 @@ std::optional<int> detection_latency(std::span<const std::vector<Cell>> history,
 /// changes). 0 for fewer than two episodes.
 double subgoal_change_rate(std::span<const SubgoalList> history);
 
-/// Mean and a 95% confidence interval (normal approximation, t-free: mean +- 1.96 sd/sqrt(n)).
+/// A mean with a two-sided 95% confidence interval [lo, hi] over n values.
 struct Interval {
   double mean = 0.0;
   double lo = 0.0;
   double hi = 0.0;
   int n = 0;
 };
-/// Mean and 95% interval of `values` (NaN entries are skipped; n counts the rest).
-Interval mean_interval(std::span<const double> values);
+
+/// The values a metric can take; intervals are clipped to it, so none leaves the metric's range.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+};
+inline constexpr Range unbounded{};
+inline constexpr Range unit_range{0.0, 1.0};  ///< precision, recall, F1, rates, shares
+inline constexpr Range non_negative{0.0, std::numeric_limits<double>::infinity()};
+
+/// Mean of `values` (NaN entries skipped; n counts the rest) and the Student-t 95% interval for
+/// the mean: mean +- t(0.975; n - 1) s / sqrt(n), s the sample standard deviation, the quantile from
+/// Boost.Math, intersected with `range`. With n < 2 there is no interval: lo = hi = NaN. With n = 0
+/// the mean is NaN too. The mean is sum / n in input order.
+Interval mean_interval(std::span<const double> values, Range range = unbounded);
+
+/// A proportion: `outcomes` are 0 or 1 (NaN entries skipped); mean = successes / n as in
+/// mean_interval, and the Wilson score 95% interval (Wilson 1927), which always lies in [0, 1] and
+/// stays informative at 0 and n successes. n = 0: everything NaN. Throws std::invalid_argument
+/// for an outcome other than 0, 1 or NaN.
+Interval proportion_interval(std::span<const double> outcomes);
+
+/// The two-sided 95% Student-t quantile t(0.975; dof) (1.96 as dof -> infinity). dof >= 1.
+double student_t_975(int dof);
 
 }  // namespace subgoal
