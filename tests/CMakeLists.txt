@@ -33,6 +33,18 @@ subgoal_test_suite(study subgoal::study subgoal::baselines)
 subgoal_test_suite(figures subgoal::figures)
 if(SUBGOAL_BUILD_APPS)
   subgoal_test_suite(apps subgoal_cli)
+  # The HTML reports of compare and train in a real browser (headless Chromium; skipped, exit 77,
+  # when none is installed - .ci/deps installs it).
+  add_test(NAME apps.report_in_chromium
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/apps/report_in_browser.py $<TARGET_FILE:subgoal>
+                   ${CMAKE_CURRENT_BINARY_DIR}/report-in-chromium)
+  set_tests_properties(apps.report_in_chromium PROPERTIES LABELS apps SKIP_RETURN_CODE 77 TIMEOUT 600)
+  # The paper-results page's analysis scripts (docs/scripts) on a reduced run.
+  add_test(NAME docs.paper_scripts
+           COMMAND sh ${PROJECT_SOURCE_DIR}/docs/scripts/run_all.sh
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs.paper_scripts PROPERTIES LABELS docs TIMEOUT 600
+                       ENVIRONMENT "SUBGOAL=$<TARGET_FILE:subgoal>;OUT=${CMAKE_CURRENT_BINARY_DIR}/paper-scripts;SCALE=small")
 endif()
 
 add_subdirectory(packaging)

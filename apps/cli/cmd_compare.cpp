@@ -1,6 +1,8 @@
 // `subgoal compare`: every selected source on every selected room and slip level, fed the same
 // experience per run; a metrics table, JSON/CSV results, a manifest and a figure grid per room.
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <ostream>
 
 #include <fmt/format.h>
@@ -9,6 +11,7 @@
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
+#include "cli/report.hpp"
 #include "cli/result_json.hpp"
 #include "cli/run_options.hpp"
 #include "subgoal/benchmark_rooms.hpp"
@@ -20,6 +23,9 @@ namespace {
 
 struct CompareOptions {
   std::string envs = "all";
+  std::string table = "leaderboard";
+  std::string metrics;  ///< empty: the default columns of the chosen table
+  std::string sort = "f1_r1";
   std::vector<std::string> map_files;
   std::string sources = "all";
   std::string slips = "0,0.1,0.33,0.5";
@@ -29,6 +35,170 @@ struct CompareOptions {
 };
 
 std::string slip_label(double p) { return fmt::format("{:g}", p); }
+
+/// A metric of a MetricRow by its results.csv name.
+struct MetricInfo {
+  std::string_view key;
+  std::string_view header;  ///< short console name
+  bool higher_is_better;
+  bool proportion;  ///< Wilson interval (otherwise Student-t)
+  int digits;
+  const Interval& (*get)(const MetricRow&);
+};
+
+const std::vector<MetricInfo>& metric_infos() {
+  static const std::vector<MetricInfo> infos = {
+      {"f1_r1", "F1@1", true, false, 2, [](const MetricRow& r) -> const Interval& { return r.f1[1]; }},
+      {"precision_r1", "P@1", true, false, 2, [](const MetricRow& r) -> const Interval& { return r.precision[1]; }},
+      {"recall_r1", "R@1", true, false, 2, [](const MetricRow& r) -> const Interval& { return r.recall[1]; }},
+      {"f1_r0", "F1@0", true, false, 2, [](const MetricRow& r) -> const Interval& { return r.f1[0]; }},
+      {"precision_r0", "P@0", true, false, 2, [](const MetricRow& r) -> const Interval& { return r.precision[0]; }},
+      {"recall_r0", "R@0", true, false, 2, [](const MetricRow& r) -> const Interval& { return r.recall[0]; }},
+      {"path_recall_r1", "path-R@1", true, false, 2,
+       [](const MetricRow& r) -> const Interval& { return r.path_recall[1]; }},
+      {"path_recall_r0", "path-R@0", true, false, 2,
+       [](const MetricRow& r) -> const Interval& { return r.path_recall[0]; }},
+      {"doorway_hit_r1", "hit@1", true, true, 2, [](const MetricRow& r) -> const Interval& { return r.hit; }},
+      {"detected", "subgoals", true, false, 1, [](const MetricRow& r) -> const Interval& { return r.detected; }},
+      {"latency_r1", "latency@1", false, false, 1, [](const MetricRow& r) -> const Interval& { return r.latency; }},
+      {"change_rate", "change-rate", false, false, 2,
+       [](const MetricRow& r) -> const Interval& { return r.change_rate; }},
+  };
+  return infos;
+}
+
+const MetricInfo& metric_info(const std::string& key, const std::string& parameter) {
+  std::string allowed;
+  for (const MetricInfo& m : metric_infos()) {
+    if (m.key == key) return m;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(m.key);
+  }
+  throw ConfigError(parameter, fmt::format("'{}' is not a metric (allowed: {})", key, allowed));
+}
+
+std::vector<const MetricInfo*> parse_metrics(const std::string& list, const std::string& fallback) {
+  std::vector<const MetricInfo*> out;
+  const std::string& text = list.empty() ? fallback : list;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    out.push_back(
+        &metric_info(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start), "metrics"));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+bool is_anchor(const std::string& source) { return source == "oracle" || source == "random"; }
+
+std::string mean_text(double v, int digits) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "n/a"; }
+
+/// One source's row of the leaderboard: each metric's unweighted mean over the (room, slip)
+/// settings of the per-setting means, and in how many settings it is the best non-anchor source.
+struct LeaderRow {
+  std::string source;
+  std::vector<double> means;  ///< per chosen metric
+  double sort_value = 0.0;
+  int best_in = 0;
+};
+
+/// The leaderboard: console text and the same rows for the report.
+struct Leaderboard {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;           ///< ranked sources, then the anchors
+  std::vector<std::string> sources;                     ///< the rows' source names
+  std::vector<std::vector<std::string>> best_per_room;  ///< room, best source, its value, oracle, random
+  std::string text;
+};
+
+Leaderboard make_leaderboard(const SweepConfig& config, const std::vector<MetricRow>& rows, int checkpoint,
+                             const std::vector<const MetricInfo*>& columns, const MetricInfo& sort) {
+  const std::size_t settings = config.maps.size() * config.slips.size();
+  std::vector<LeaderRow> board;
+  // best[m][p]: the sort metric's best value among non-anchor sources.
+  std::vector<double> best(settings, std::numeric_limits<double>::quiet_NaN());
+  const auto better = [&](double a, double b) { return sort.higher_is_better ? a > b : a < b; };
+  for (const MetricRow& r : rows) {
+    if (r.checkpoint != checkpoint || is_anchor(config.sources[r.source_index])) continue;
+    const double v = sort.get(r).mean;
+    double& b = best[r.map_index * config.slips.size() + r.slip_index];
+    if (std::isfinite(v) && (std::isnan(b) || better(v, b))) b = v;
+  }
+  for (std::size_t k = 0; k < config.sources.size(); ++k) {
+    LeaderRow lr{config.sources[k], std::vector<double>(columns.size(), 0.0), 0.0, 0};
+    std::vector<int> counted(columns.size(), 0);
+    int sort_count = 0;
+    for (const MetricRow& r : rows) {
+      if (r.checkpoint != checkpoint || static_cast<std::size_t>(r.source_index) != k) continue;
+      for (std::size_t c = 0; c < columns.size(); ++c) {
+        const double v = columns[c]->get(r).mean;
+        if (std::isfinite(v)) lr.means[c] += v, ++counted[c];
+      }
+      const double v = sort.get(r).mean;
+      if (std::isfinite(v)) lr.sort_value += v, ++sort_count;
+      if (std::isfinite(v) && v == best[r.map_index * config.slips.size() + r.slip_index]) ++lr.best_in;
+    }
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      lr.means[c] = counted[c] ? lr.means[c] / counted[c] : std::numeric_limits<double>::quiet_NaN();
+    lr.sort_value = sort_count ? lr.sort_value / sort_count : std::numeric_limits<double>::quiet_NaN();
+    board.push_back(std::move(lr));
+  }
+  std::stable_sort(board.begin(), board.end(), [&](const LeaderRow& a, const LeaderRow& b) {
+    if (is_anchor(a.source) != is_anchor(b.source)) return !is_anchor(a.source);
+    if (std::isnan(a.sort_value) != std::isnan(b.sort_value)) return !std::isnan(a.sort_value);
+    return better(a.sort_value, b.sort_value);
+  });
+  Leaderboard out;
+  out.header = {"rank", "source"};
+  for (const MetricInfo* m : columns) out.header.emplace_back(m->header);
+  out.header.push_back(fmt::format("best in (of {})", settings));
+  int rank = 0;
+  for (const LeaderRow& lr : board) {
+    std::vector<std::string> row = {is_anchor(lr.source) ? "" : std::to_string(++rank),
+                                    lr.source == "oracle"   ? "oracle (ceiling)"
+                                    : lr.source == "random" ? "random (chance)"
+                                                            : lr.source};
+    for (std::size_t c = 0; c < columns.size(); ++c) row.push_back(mean_text(lr.means[c], columns[c]->digits));
+    row.push_back(is_anchor(lr.source) ? "" : std::to_string(lr.best_in));
+    out.rows.push_back(std::move(row));
+    out.sources.push_back(lr.source);
+  }
+  // Best non-anchor source per room, by the sort metric averaged over the slip levels.
+  for (std::size_t m = 0; m < config.maps.size(); ++m) {
+    std::vector<double> value(config.sources.size(), 0.0);
+    std::vector<int> count(config.sources.size(), 0);
+    for (const MetricRow& r : rows) {
+      if (r.checkpoint != checkpoint || static_cast<std::size_t>(r.map_index) != m) continue;
+      const double v = sort.get(r).mean;
+      if (std::isfinite(v)) value[r.source_index] += v, ++count[r.source_index];
+    }
+    std::string best_source = "-";
+    double best_value = std::numeric_limits<double>::quiet_NaN();
+    std::string oracle = "-", random = "-";
+    for (std::size_t k = 0; k < config.sources.size(); ++k) {
+      if (count[k] == 0) continue;
+      const double v = value[k] / count[k];
+      if (config.sources[k] == "oracle") oracle = mean_text(v, sort.digits);
+      if (config.sources[k] == "random") random = mean_text(v, sort.digits);
+      if (is_anchor(config.sources[k])) continue;
+      if (std::isnan(best_value) || better(v, best_value)) best_value = v, best_source = config.sources[k];
+    }
+    out.best_per_room.push_back(
+        {config.maps[m]->name(), best_source, mean_text(best_value, sort.digits), oracle, random});
+  }
+  out.text = fmt::format(
+      "leaderboard: mean over {} room(s) x {} slip(s) of each setting's mean over runs, ranked\n"
+      "by {} ({} is better); oracle and random are the ceiling and chance anchors\n",
+      config.maps.size(), config.slips.size(), sort.header, sort.higher_is_better ? "higher" : "lower");
+  std::vector<std::vector<std::string>> table = {out.header};
+  table.insert(table.end(), out.rows.begin(), out.rows.end());
+  out.text += format_table(table);
+  out.text += fmt::format("best source per room by {} (mean over slip levels; oracle, random):\n", sort.header);
+  for (const auto& b : out.best_per_room)
+    out.text += fmt::format("  {:<24} {} {} (oracle {}, random {})\n", b[0], b[1], b[2], b[3], b[4]);
+  return out;
+}
 
 int run_compare(CompareOptions o, Streams& io) {
   std::vector<std::string> room_names;
@@ -57,6 +227,13 @@ int run_compare(CompareOptions o, Streams& io) {
       config.checkpoints.push_back(static_cast<int>(c));
     }
   config.validate();
+  if (o.table != "leaderboard" && o.table != "full")
+    throw ConfigError("table", fmt::format("'{}' is not allowed (allowed: leaderboard, full)", o.table));
+  const MetricInfo& sort_metric = metric_info(o.sort, "sort");
+  const std::vector<const MetricInfo*> columns =
+      parse_metrics(o.metrics, o.table == "full" ? "f1_r1,precision_r1,recall_r1,f1_r0,path_recall_r1,doorway_hit_r1,"
+                                                   "detected,latency_r1,change_rate"
+                                                 : "f1_r1,precision_r1,recall_r1,f1_r0,doorway_hit_r1,detected");
 
   ProgressBar bar(io.err, "compare", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
   const SweepResult result = run_sweep(config, all_sources(), [&](int done, int total) { bar.update(done, total); });
@@ -64,9 +241,11 @@ int run_compare(CompareOptions o, Streams& io) {
 
   // The table: one row per (room, slip, source) at the last checkpoint.
   const int last_checkpoint = config.checkpoints.empty() ? config.run.episodes : config.checkpoints.back();
-  std::vector<std::vector<std::string>> table = {{"env", "p", "source", "F1@1", "P@1", "R@1", "F1@0", "path-R@1",
-                                                  "hit@1", "subgoals", "latency@1", "change-rate"}};
-  std::vector<std::vector<std::string>> csv = {{"env", "slip", "source", "episode", "metric", "mean", "lo", "hi", "n"}};
+  std::vector<std::vector<std::string>> table = {{"env", "p", "source"}};
+  for (const MetricInfo* m : columns) table[0].emplace_back(m->header);
+  std::vector<const MetricRow*> table_rows;
+  std::vector<std::vector<std::string>> csv = {
+      {"env", "slip", "source", "episode", "metric", "mean", "lo", "hi", "n", "interval"}};
   nlohmann::json metrics = nlohmann::json::array();
   for (const MetricRow& row : result.metrics) {
     const std::string env = config.maps[row.map_index]->name();
@@ -75,7 +254,8 @@ int run_compare(CompareOptions o, Streams& io) {
     metrics.push_back(metric_json(config, row));
     auto add_csv = [&](const std::string& metric, const Interval& i) {
       csv.push_back({env, slip, source, std::to_string(row.checkpoint), metric, fmt::format("{:.6g}", i.mean),
-                     fmt::format("{:.6g}", i.lo), fmt::format("{:.6g}", i.hi), std::to_string(i.n)});
+                     fmt::format("{:.6g}", i.lo), fmt::format("{:.6g}", i.hi), std::to_string(i.n),
+                     metric_info(metric, "metric").proportion ? "wilson95" : "student-t95"});
     };
     for (int tol = 0; tol < 2; ++tol) {
       add_csv(fmt::format("precision_r{}", tol), row.precision[tol]);
@@ -87,40 +267,82 @@ int run_compare(CompareOptions o, Streams& io) {
     add_csv("latency_r1", row.latency);
     add_csv("change_rate", row.change_rate);
     add_csv("doorway_hit_r1", row.hit);
-    if (row.checkpoint != last_checkpoint) continue;
-    table.push_back({env, slip, source, interval_text(row.f1[1]), interval_text(row.precision[1]),
-                     interval_text(row.recall[1]), interval_text(row.f1[0]), interval_text(row.path_recall[1]),
-                     interval_text(row.hit), interval_text(row.detected, 1),
-                     row.latency_defined > 0
-                         ? fmt::format("{} ({:.0f}%)", interval_text(row.latency, 1), 100 * row.latency_defined)
-                         : "never",
-                     interval_text(row.change_rate)});
+    if (row.checkpoint == last_checkpoint) table_rows.push_back(&row);
   }
+  // The full table: rows grouped by room and slip, sorted within a group by the --sort metric.
+  std::stable_sort(table_rows.begin(), table_rows.end(), [&](const MetricRow* a, const MetricRow* b) {
+    if (a->map_index != b->map_index) return a->map_index < b->map_index;
+    if (a->slip_index != b->slip_index) return a->slip_index < b->slip_index;
+    const double x = sort_metric.get(*a).mean, y = sort_metric.get(*b).mean;
+    if (std::isnan(x) || std::isnan(y)) return !std::isnan(x) && std::isnan(y);
+    return sort_metric.higher_is_better ? x > y : x < y;
+  });
+  for (const MetricRow* row : table_rows) {
+    std::vector<std::string> line = {config.maps[row->map_index]->name(), slip_label(config.slips[row->slip_index]),
+                                     config.sources[row->source_index]};
+    for (const MetricInfo* m : columns) {
+      if (m->key == "latency_r1")
+        line.push_back(row->latency_defined > 0
+                           ? fmt::format("{} ({:.0f}%)", interval_text(row->latency, 1), 100 * row->latency_defined)
+                           : "never");
+      else
+        line.push_back(interval_text(m->get(*row), m->digits));
+    }
+    table.push_back(std::move(line));
+  }
+  const Leaderboard leaderboard = make_leaderboard(config, result.metrics, last_checkpoint, columns, sort_metric);
 
   nlohmann::json doc = {{"command", "compare"}, {"config", sweep_to_json(config)}, {"metrics", metrics}};
+  doc["intervals"] = interval_methods_json();
   nlohmann::json runs = nlohmann::json::array();
   for (const RunResult& run : result.runs) runs.push_back(run_json(config, run, o.save_history));
   doc["runs"] = std::move(runs);
 
   if (!o.run.out.empty()) {
     ensure_directory(o.run.out);
-    // A figure grid per room and slip (the paper's Figure 9): rows = sources, columns = the scaled
-    // score map and the detected subgoals, for run 0.
+    // A figure per room and slip (the paper's Figure 9): a panel per source with its scaled score
+    // map, the ground truth and its detected subgoals, for run 0.
+    const std::vector<figures::Format> formats = figures::parse_formats(o.run.figure_format);
+    Report report;
+    report.title = fmt::format("subgoal compare: {} sources on {} rooms x {} slip levels", sources.size(),
+                               config.maps.size(), config.slips.size());
+    report.paragraphs = {
+        fmt::format("{} runs x {} episodes (seed {}, schedule {}), scored at episode {}.", config.runs,
+                    config.run.episodes, config.seed, o.run.schedule, last_checkpoint),
+        "Intervals are 95%: Student-t for means over runs (clipped to the metric's range; none from a single "
+        "run), Wilson score intervals for the proportion hit@1; they replaced the earlier normal approximation "
+        "(mean +- 1.96 sd / sqrt(n)), the means did not change. The full table with every metric is results.csv.",
+        "Leaderboard: each metric's unweighted mean over the (room, slip) settings of the per-setting means; "
+        "oracle and random are the ceiling and chance anchors."};
+    report.tables.push_back(
+        {"leaderboard", "Leaderboard", leaderboard.header, leaderboard.rows, "source", leaderboard.sources});
+    report.tables.push_back({"best-per-room",
+                             fmt::format("Best source per room by {}", sort_metric.header),
+                             {"room", "best source", std::string(sort_metric.header), "oracle", "random"},
+                             leaderboard.best_per_room,
+                             "room",
+                             {}});
+    {
+      ReportTable full{
+          "full", "Every room, slip level and source: mean [95% interval] over runs", table.front(), {}, "source", {}};
+      full.rows.assign(table.begin() + 1, table.end());
+      report.tables.push_back(std::move(full));
+    }
     for (std::size_t m = 0; m < config.maps.size(); ++m) {
       for (std::size_t p = 0; p < config.slips.size(); ++p) {
         const RunResult& run = result.runs[(m * config.slips.size() + p) * static_cast<std::size_t>(config.runs)];
-        std::vector<std::vector<plot::Image>> panels;
-        for (std::size_t k = 0; k < sources.size(); ++k) {
-          const auto& subgoals = run.history[k].back().subgoals;
-          panels.push_back({render_score_map(*config.maps[m], run.final_scores[k], {}, "", true, 14),
-                            render_score_map(*config.maps[m], run.final_scores[k], subgoals, "", false, 14)});
-        }
+        std::vector<SubgoalList> subgoals;
+        for (std::size_t k = 0; k < sources.size(); ++k) subgoals.push_back(run.history[k].back().subgoals);
         const std::string title = fmt::format("{}, p = {}, episode {}, run 0 (seed {})", config.maps[m]->name(),
                                               slip_label(config.slips[p]), config.run.episodes, run.seed);
-        write_png(plot::compose_grid(panels, sources, {"scaled score", "detected subgoals"}, title),
-                  fmt::format("{}/figure-{}-p{}.png", o.run.out, config.maps[m]->name(), slip_label(config.slips[p])));
+        const std::vector<figures::Figure> pages =
+            comparison_grid(*config.maps[m], sources, run.final_scores, subgoals, title);
+        write_pages(pages, o.run.out, fmt::format("figure-{}-p{}", config.maps[m]->name(), slip_label(config.slips[p])),
+                    formats);
+        for (const figures::Figure& page : pages) report.figures.push_back({page.title, page});
       }
     }
+    write_report(report, o.run.out + "/report.html");
     write_json(o.run.out + "/results.json", doc);
     write_file_atomically(o.run.out + "/results.csv", format_csv(csv));
     write_json(o.run.out + "/manifest.json", make_manifest("compare", io.argv, sweep_to_json(config)));
@@ -132,14 +354,22 @@ int run_compare(CompareOptions o, Streams& io) {
     io.out << format_csv(csv);
   } else {
     io.out << fmt::format(
-        "{} sources x {} rooms x {} slip levels x {} runs x {} episodes (seed {}, schedule {}); "
-        "mean [95% interval] over runs at episode {}\n",
+        "{} sources x {} rooms x {} slips x {} runs x {} episodes (seed {}, {} schedule), "
+        "at episode {}\n",
         sources.size(), config.maps.size(), config.slips.size(), config.runs, config.run.episodes, config.seed,
         o.run.schedule, last_checkpoint);
-    io.out << format_table(table);
+    if (o.table == "full") {
+      io.out << "mean [95% interval] over runs: Student-t for means (clipped to the metric's range), Wilson for "
+                "hit@1\n";
+      io.out << format_table(table);
+    } else {
+      io.out << leaderboard.text;
+      io.out << "intervals: Student-t 95% for means over runs, Wilson 95% for hit@1; every room, slip, source\n"
+                "and metric with its interval: `--table full`, and results.csv with --out\n";
+    }
     if (!o.run.out.empty())
-      io.out << fmt::format("wrote {}/results.json, results.csv, manifest.json and {} figures\n", o.run.out,
-                            config.maps.size() * config.slips.size());
+      io.out << fmt::format("wrote results.json, results.csv, manifest.json, report.html and {} figures to\n  {}\n",
+                            config.maps.size() * config.slips.size(), o.run.out);
   }
   return 0;
 }
@@ -159,6 +389,12 @@ Command make_compare_command() {
                 ->capture_default_str();
             sub.add_option("--checkpoints", o->checkpoints,
                            "comma-separated episodes at which to score (default: the last)");
+            sub.add_option("--table", o->table,
+                           "console table: leaderboard (one row per source) or full (every room, slip, source)")
+                ->capture_default_str();
+            sub.add_option("--metrics", o->metrics,
+                           "comma-separated metric columns (results.csv names, e.g. f1_r1,doorway_hit_r1)");
+            sub.add_option("--sort", o->sort, "the metric that ranks the sources")->capture_default_str();
             sub.add_flag("--save-history", o->save_history,
                          "also store every run's subgoals after every episode in results.json");
             add_run_options(sub, o->run);

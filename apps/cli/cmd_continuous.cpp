@@ -15,6 +15,8 @@
 #include "cli/figures.hpp"
 #include "cli/result_json.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/figures/grid.hpp"
+#include "subgoal/figures/line_plot.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/study/continuous_experiment.hpp"
 
@@ -35,6 +37,7 @@ struct ContinuousOptions {
   std::string geometry;
   std::string out;
   std::string format = "table";
+  std::string figure_format = "png,svg";
   bool progress = false;
   bool no_progress = false;
   std::vector<std::string> argv;
@@ -255,9 +258,9 @@ std::string events_csv(const ContinuousReport& rep) {
   return out;
 }
 
-plot::Image learning_curve(const ContinuousReport& rep) {
-  plot::Series ret{"mean return (95% band)", {}, {}, {}, {}};
-  plot::Series ok{"goal reached (fraction of runs)", {}, {}, {}, {}};
+figures::Figure learning_curve(const ContinuousReport& rep) {
+  figures::Series ret{"mean return (95% Student-t band)", {}, {}, {}, {}, 0};
+  figures::Series ok{"goal reached (95% Wilson band)", {}, {}, {}, {}, 1};
   for (std::size_t e = 0; e < rep.returns.size(); ++e) {
     const double x = static_cast<double>(e + 1);
     ret.x.push_back(x);
@@ -266,16 +269,23 @@ plot::Image learning_curve(const ContinuousReport& rep) {
     ret.hi.push_back(rep.returns[e].hi);
     ok.x.push_back(x);
     ok.y.push_back(rep.success[e].mean);
+    ok.lo.push_back(rep.success[e].lo);
+    ok.hi.push_back(rep.success[e].hi);
   }
-  plot::LinePlot a{fmt::format("continuous rooms: return per episode ({} runs)", rep.runs.size()),
-                   "episode",
-                   "return",
-                   {ret},
-                   560,
-                   380,
-                   false};
-  plot::LinePlot b{"goal reached", "episode", "fraction of runs", {ok}, 560, 380, false};
-  return plot::compose_grid({{plot::render_line_plot(a), plot::render_line_plot(b)}});
+  figures::LinePlot a;
+  a.title = fmt::format("return per episode ({} runs)", rep.runs.size());
+  a.x_label = "episode";
+  a.y_label = "return";
+  a.series = {ret};
+  figures::LinePlot b;
+  b.title = "goal reached";
+  b.x_label = "episode";
+  b.y_label = "fraction of runs";
+  b.series = {ok};
+  figures::Grid grid;
+  grid.title = "continuous rooms: learning curve";
+  grid.panels = {{figures::line_plot_figure(a), figures::line_plot_figure(b)}};
+  return figures::compose_grid(grid).front();
 }
 
 int run_continuous(ContinuousOptions& o, Streams& io) {
@@ -284,6 +294,7 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   try {
     if (o.format != "table" && o.format != "json" && o.format != "csv")
       throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json, csv)", o.format));
+    figures::parse_formats(o.figure_format);
     c.dqn.hidden = parse_int_list("hidden", o.hidden, 1, 4096);
     c.dqn.optimizer.kind = parse_optimizer(o.optimizer);
     c.dqn.loss = parse_loss(o.loss);
@@ -323,21 +334,22 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
 
   if (!o.out.empty()) {
     ensure_directory(o.out);
-    std::vector<plot::Image> panels;
+    const std::vector<figures::Format> formats = figures::parse_formats(o.figure_format);
+    figures::Grid grid;
+    grid.panels.emplace_back();
+    grid.max_columns = 4;
     for (const CheckpointSummary& cs : rep.checkpoints) {
       const std::string title = rep.runs.size() == 1
                                     ? fmt::format("model changes, episode {} (seed {})", cs.episode, c.seed)
                                     : fmt::format("model changes, episode {} ({} runs)", cs.episode, rep.runs.size());
-      write_png(render_binned_map(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total, title),
-                fmt::format("{}/model-changes-ep{}.png", o.out, cs.episode));
-      panels.push_back(render_binned_map(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total,
-                                         fmt::format("episode {}", cs.episode)));
+      figures::write_figure(binned_map_figure(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total, title),
+                            fmt::format("{}/model-changes-ep{}", o.out, cs.episode), formats);
+      grid.panels.back().push_back(binned_map_figure(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total,
+                                                     fmt::format("episode {}", cs.episode)));
     }
-    write_png(plot::compose_grid({panels}, {}, {},
-                                 fmt::format("{}: model changes (red) and detected regions (dots), slip {}",
-                                             c.geometry.name, c.env.slip)),
-              o.out + "/model-changes.png");
-    write_png(learning_curve(rep), o.out + "/learning-curve.png");
+    grid.title = fmt::format("{}: model changes and detected regions (dots), slip {}", c.geometry.name, c.env.slip);
+    write_pages(figures::compose_grid(grid), o.out, "model-changes", formats);
+    figures::write_figure(learning_curve(rep), o.out + "/learning-curve", formats);
     write_file_atomically(o.out + "/events.csv", events_csv(rep));
     write_json(o.out + "/continuous.json", doc);
     write_json(o.out + "/manifest.json", make_manifest("continuous", o.argv, config_json(c)));
@@ -496,6 +508,8 @@ Command make_continuous_command() {
         sub.add_option("--nms", o->nms, "local-max or greedy")->capture_default_str();
         sub.add_option("--out", o->out, "directory for result files (created; files are replaced atomically)");
         sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
+        sub.add_option("--figure-format", o->figure_format, "figure files: comma-separated png, svg, pdf")
+            ->capture_default_str();
         sub.add_option("--threads", c.threads, "worker threads (0 = all cores); results do not depend on it")
             ->capture_default_str();
         sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");

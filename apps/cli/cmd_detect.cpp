@@ -80,21 +80,24 @@ int run_detect(const DetectOptions& o, Streams& io) {
   // Files: everything is computed; now write, each file atomically.
   if (!o.run.out.empty()) {
     ensure_directory(o.run.out);
+    const std::vector<figures::Format> figure_formats = figures::parse_formats(o.run.figure_format);
     for (std::size_t k = 0; k < sources.size(); ++k) {
       const RunResult& first = result.runs.front();
-      write_png(render_score_map(*map, first.final_scores[k], first.history[k].back().subgoals,
-                                 fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map->name(), o.slip,
-                                             config.run.episodes, first.seed)),
-                fmt::format("{}/heatmap-{}.png", o.run.out, sources[k]));
+      figures::write_figure(score_map_figure(*map, first.final_scores[k], first.history[k].back().subgoals,
+                                             fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map->name(),
+                                                         o.slip, config.run.episodes, first.seed),
+                                             true, 12.0, fmt::format("{} score", sources[k])),
+                            fmt::format("{}/heatmap-{}", o.run.out, sources[k]), figure_formats);
       if (result.runs.size() > 1) {
         std::vector<double> mean(static_cast<std::size_t>(map->num_states()), 0.0);
         for (const RunResult& run : result.runs)
           for (std::size_t s = 0; s < mean.size(); ++s)
             mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
-        write_png(render_score_map(
-                      *map, mean, {},
-                      fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(), result.runs.size())),
-                  fmt::format("{}/heatmap-{}-mean.png", o.run.out, sources[k]));
+        figures::write_figure(score_map_figure(*map, mean, {},
+                                               fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(),
+                                                           result.runs.size()),
+                                               true, 12.0, fmt::format("mean {} score", sources[k])),
+                              fmt::format("{}/heatmap-{}-mean", o.run.out, sources[k]), figure_formats);
       }
     }
     write_json(o.run.out + "/result.json", doc);

@@ -15,7 +15,7 @@
 #include "cli/result_json.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/experiment.hpp"
-#include "subgoal/figures/plot.hpp"
+#include "subgoal/figures/heatmap.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/options.hpp"
 #include "subgoal/study/downstream.hpp"
@@ -76,14 +76,15 @@ struct OptionsCommandOptions {
   std::vector<std::string> params;
   std::string out;
   std::string format = "table";
+  std::string figure_format = "png,svg";
   std::vector<std::string> argv;
 };
 
-/// One option on its map: the initiation set tinted, the value of the option's own policy
+/// One option on its map: the initiation set outlined, the value of the option's own policy
 /// (pseudo-reward, exact on the model) as colour, greedy arrows, the subgoal dotted.
-plot::Image render_option(const GridMap& map, const Option& option, std::span<const double> value,
-                          const std::string& title) {
-  plot::GridHeatmap spec;
+figures::Figure render_option(const GridMap& map, const Option& option, std::span<const double> value,
+                              const std::string& title) {
+  figures::GridHeatmap spec;
   spec.rows = map.rows();
   spec.cols = map.cols();
   const auto cells = static_cast<std::size_t>(map.rows() * map.cols());
@@ -106,7 +107,8 @@ plot::Image render_option(const GridMap& map, const Option& option, std::span<co
     for (StateId s : group) spec.ground_truth.push_back(map.cell(s));
   if (option.subgoal() >= 0) spec.subgoals.push_back(map.cell(option.subgoal()));
   spec.title = title;
-  return plot::render_grid_heatmap(spec);
+  spec.value_label = "option value (own pseudo-reward)";
+  return figures::heatmap_figure(spec);
 }
 
 int run_options(const OptionsCommandOptions& o, Streams& io) {
@@ -121,6 +123,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   if (o.out.empty()) throw ConfigError("out", "an output directory is required: --out DIR");
   if (o.format != "table" && o.format != "json")
     throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json)", o.format));
+  const std::vector<figures::Format> figure_formats = figures::parse_formats(o.figure_format);
   DetectionRunConfig detection;
   detection.episodes = o.episodes;
   detection.sarsa.discount = o.discount;
@@ -212,11 +215,14 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
       ratio += option_ratio;
       ++counted;
       const Cell g = map->cell(option.subgoal());
-      const std::string png = fmt::format("{}/option-{}-r{}c{}.png", b.label, i, g.row, g.col);
-      plot::write_png(render_option(*map, option, b.values[i],
-                                    fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row, g.col,
-                                                option.initiation_set().size())),
-                      o.out + "/" + png);
+      const std::string stem = fmt::format("{}/option-{}-r{}c{}", b.label, i, g.row, g.col);
+      const bool has_png =
+          std::find(figure_formats.begin(), figure_formats.end(), figures::Format::png) != figure_formats.end();
+      const std::string png = has_png ? stem + ".png" : std::string();
+      figures::write_figure(render_option(*map, option, b.values[i],
+                                          fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row, g.col,
+                                                      option.initiation_set().size())),
+                            o.out + "/" + stem, figure_formats);
       list.push_back({{"name", option.name()},
                       {"subgoal", {g.row, g.col}},
                       {"initiation_size", option.initiation_set().size()},
@@ -278,6 +284,8 @@ Command make_options_command() {
                            "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable");
             sub.add_option("--out", o->out, "output directory (required; created)");
             sub.add_option("--format", o->format, "stdout format: table or json")->capture_default_str();
+            sub.add_option("--figure-format", o->figure_format, "figure files: comma-separated png, svg, pdf")
+                ->capture_default_str();
             return [o, &io]() {
               o->argv = io.argv;
               return run_options(*o, io);

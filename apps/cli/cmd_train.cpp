@@ -13,10 +13,11 @@
 
 #include "cli/cmd_options.hpp"
 #include "cli/common.hpp"
+#include "cli/figures.hpp"
+#include "cli/report.hpp"
 #include "cli/result_json.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
-#include "subgoal/figures/plot.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/options.hpp"
 #include "subgoal/study/downstream.hpp"
@@ -66,6 +67,7 @@ struct TrainOptions {
   std::vector<std::string> params;
   std::string out;
   std::string format = "table";
+  std::string figure_format = "png,svg";
   bool progress = false;
   bool no_progress = false;
   std::vector<std::string> argv;
@@ -123,6 +125,7 @@ int run_train(const TrainOptions& o, Streams& io) {
   }
   if (o.format != "table" && o.format != "json" && o.format != "csv")
     throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json, csv)", o.format));
+  const std::vector<figures::Format> figure_formats = figures::parse_formats(o.figure_format);
 
   DownstreamConfig config;
   config.sources = sources;
@@ -242,7 +245,15 @@ int run_train(const TrainOptions& o, Streams& io) {
   std::vector<std::vector<std::string>> curves_csv = {
       {"env", "task", "options_from", "learner", "episode", "mean", "lo", "hi"}};
   std::string table;
-  std::vector<plot::Image> figures;
+  std::vector<std::vector<figures::Figure>> curve_figures;  // [room][page]
+  Report report;
+  report.title = fmt::format("subgoal train: {} room(s), learners {}", maps.size(), o.learners);
+  report.paragraphs = {
+      fmt::format("{} runs x {} episodes per task; option policies {}, initiation {}.", config.runs, config.episodes,
+                  o.policy, o.initiation),
+      "Intervals are 95% Student-t intervals for means over runs (clipped to each metric's range: at least one step "
+      "per episode); none from a single run. They replaced the earlier normal approximation; the means did not change. "
+      "Lower steps per episode are better."};
   for (std::size_t m = 0; m < maps.size(); ++m) {
     const GridMap& map = *maps[m];
     const DownstreamResult& r = results[m];
@@ -269,7 +280,7 @@ int run_train(const TrainOptions& o, Streams& io) {
     for (const ConfigurationResult& c : r.results) {
       const TaskInfo& t = r.tasks[c.task];
       std::vector<double> built(c.options_built.begin(), c.options_built.end());
-      const Interval options = mean_interval(built);
+      const Interval options = mean_interval(built, non_negative);
       nlohmann::json curve = {
           {"mean", nlohmann::json::array()}, {"lo", nlohmann::json::array()}, {"hi", nlohmann::json::array()}};
       for (std::size_t e = 0; e < c.curve.size(); ++e) {
@@ -310,40 +321,15 @@ int run_train(const TrainOptions& o, Streams& io) {
       table += fmt::format("  task {}: goal ({},{}), optimal expected steps {:.2f}\n", t.name, t.goal.row, t.goal.col,
                            t.optimal_steps);
     table += format_table(rows) + "\n";
+    report.tables.push_back({fmt::format("room-{}", m),
+                             r.map_name,
+                             rows.front(),
+                             std::vector<std::vector<std::string>>(rows.begin() + 1, rows.end()),
+                             "options from",
+                             {}});
 
-    // One figure per room: a column per task, a row per learner.
-    std::vector<std::vector<plot::Image>> panels;
-    std::vector<std::string> row_labels, column_labels;
-    for (const TaskInfo& t : r.tasks)
-      column_labels.push_back(fmt::format("{} ({},{})", t.name, t.goal.row, t.goal.col));
-    for (LearnerKind k : learners) {
-      row_labels.emplace_back(learner_name(k));
-      std::vector<plot::Image> row;
-      for (std::size_t task = 0; task < r.tasks.size(); ++task) {
-        plot::LinePlot plot;
-        plot.title = fmt::format("optimal {:.1f} steps", r.tasks[task].optimal_steps);
-        plot.x_label = "episode";
-        plot.y_label = "steps per episode";
-        plot.log_y = true;
-        for (const std::string& label : r.configurations) {
-          const ConfigurationResult* c = r.find(task, label, k);
-          plot::Series s;
-          s.label = label;
-          for (std::size_t e = 0; e < c->curve.size(); ++e) {
-            s.x.push_back(static_cast<double>(e + 1));
-            s.y.push_back(c->curve[e].mean);
-            s.lo.push_back(std::max(1.0, c->curve[e].lo));  // an episode has at least one step (log axis)
-            s.hi.push_back(c->curve[e].hi);
-          }
-          plot.series.push_back(std::move(s));
-        }
-        row.push_back(plot::render_line_plot(plot));
-      }
-      panels.push_back(std::move(row));
-    }
-    figures.push_back(plot::compose_grid(
-        panels, row_labels, column_labels,
-        fmt::format("{}: steps per episode, mean and 95% band over {} runs", r.map_name, config.runs)));
+    // One figure per room: a panel per (learner, task), several rows and pages when there are many tasks.
+    curve_figures.push_back(learning_curve_grid(r, learners, config.runs));
   }
 
   if (!o.out.empty()) {
@@ -352,8 +338,11 @@ int run_train(const TrainOptions& o, Streams& io) {
     write_file_atomically(o.out + "/results.csv", format_csv(csv));
     write_file_atomically(o.out + "/curves.csv", format_csv(curves_csv));
     write_json(o.out + "/manifest.json", make_manifest("train", o.argv, config_json));
-    for (std::size_t m = 0; m < maps.size(); ++m)
-      plot::write_png(figures[m], fmt::format("{}/curves-{}.png", o.out, results[m].map_name));
+    for (std::size_t m = 0; m < maps.size(); ++m) {
+      write_pages(curve_figures[m], o.out, fmt::format("curves-{}", results[m].map_name), figure_formats);
+      for (const figures::Figure& page : curve_figures[m]) report.figures.push_back({page.title, page});
+    }
+    write_report(report, o.out + "/report.html");
   }
   if (o.format == "json")
     io.out << doc.dump(1) << "\n";
@@ -367,7 +356,8 @@ int run_train(const TrainOptions& o, Streams& io) {
            << config.near_optimal_window << " episodes is within " << 100 * config.near_optimal_tolerance
            << "% of the optimal expected steps, over the runs that get there.\n";
     if (!o.out.empty())
-      io.out << fmt::format("wrote {}/results.json, results.csv, curves.csv, manifest.json, curves-<env>.png\n", o.out);
+      io.out << fmt::format(
+          "wrote {}/results.json, results.csv, curves.csv, manifest.json, report.html, curves-<env> figures\n", o.out);
   }
   return 0;
 }
@@ -429,6 +419,8 @@ Command make_train_command() {
                        "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable");
         sub.add_option("--out", o->out, "directory for results.json, results.csv, curves.csv, manifest.json and PNGs");
         sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
+        sub.add_option("--figure-format", o->figure_format, "figure files: comma-separated png, svg, pdf")
+            ->capture_default_str();
         sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");
         sub.add_flag("--no-progress", o->no_progress, "never draw the progress bar");
         return [o, &io]() {

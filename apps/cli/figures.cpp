@@ -3,23 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
+
+#include <fmt/format.h>
+
+#include "subgoal/figures/grid.hpp"
+#include "subgoal/figures/heatmap.hpp"
+#include "subgoal/figures/line_plot.hpp"
 
 namespace subgoal::cli {
 
 namespace {
-/// A value with four significant digits, for figure labels.
-std::string number_text(double v) {
-  std::ostringstream s;
-  s.precision(4);
-  s << v;
-  return s.str();
-}
-}  // namespace
-
-plot::Image render_score_map(const GridMap& map, std::span<const double> scores, const SubgoalList& subgoals,
-                             const std::string& title, bool show_values, int cell_pixels) {
-  plot::GridHeatmap spec;
+figures::GridHeatmap score_map_spec(const GridMap& map, std::span<const double> scores, const SubgoalList& subgoals) {
+  figures::GridHeatmap spec;
   spec.rows = map.rows();
   spec.cols = map.cols();
   spec.wall.assign(static_cast<std::size_t>(map.rows() * map.cols()), true);
@@ -28,91 +23,136 @@ plot::Image render_score_map(const GridMap& map, std::span<const double> scores,
     const Cell c = map.cell(s);
     const auto k = static_cast<std::size_t>(c.row * map.cols() + c.col);
     spec.wall[k] = false;
-    spec.value[k] = show_values ? scores[static_cast<std::size_t>(s)] : 0.0;
+    if (static_cast<std::size_t>(s) < scores.size()) spec.value[k] = scores[static_cast<std::size_t>(s)];
   }
   spec.start = map.cell(map.start());
   spec.goal = map.cell(map.goal());
   for (const auto& group : map.bottleneck_groups())
     for (StateId s : group) spec.ground_truth.push_back(map.cell(s));
   for (StateId s : subgoals) spec.subgoals.push_back(map.cell(s));
+  return spec;
+}
+}  // namespace
+
+figures::Figure score_map_figure(const GridMap& map, std::span<const double> scores, const SubgoalList& subgoals,
+                                 const std::string& title, bool show_values, double cell_size,
+                                 const std::string& value_label) {
+  figures::GridHeatmap spec = score_map_spec(map, scores, subgoals);
+  spec.show_values = show_values;
   spec.title = title;
-  spec.cell_pixels = cell_pixels;
+  spec.value_label = value_label;
+  spec.cell_size = cell_size;
   spec.colorbar = show_values;
-  return plot::render_grid_heatmap(spec);
+  return figures::heatmap_figure(spec);
 }
 
-plot::Image render_binned_map(const continuous::RoomsGeometry& g, const continuous::BinGrid& bins,
-                              std::span<const double> values, std::span<const Cell> subgoals, const std::string& title,
-                              int pixels_per_unit) {
-  using namespace continuous;
-  const double scale = std::max(10, pixels_per_unit);
-  const int margin = 12;
-  const int title_h = plot::Image::text_height(2) + 10;
-  const int arena_w = static_cast<int>(std::lround(g.width * scale));
-  const int arena_h = static_cast<int>(std::lround(g.height * scale));
-  const int bar_h = 36;
-  plot::Image img(arena_w + 2 * margin, title_h + arena_h + 2 * margin + bar_h);
-  const int top = title_h + margin;
-  const auto px = [&](double x) { return margin + x * scale; };
-  const auto py = [&](double y) { return top + (g.height - y) * scale; };
-  const auto red = [](double t) {
-    t = std::clamp(t, 0.0, 1.0);
-    const auto fade = static_cast<std::uint8_t>(std::lround(255.0 * (1.0 - t)));
-    return plot::Rgb{255, fade, fade};
-  };
+std::vector<figures::Figure> comparison_grid(const GridMap& map, std::span<const std::string> sources,
+                                             std::span<const std::vector<double>> scores,
+                                             std::span<const SubgoalList> subgoals, const std::string& title) {
+  figures::Grid grid;
+  grid.title = title;
+  grid.max_columns = 5;
+  grid.panels.emplace_back();
+  const double cell = std::clamp(150.0 / std::max(map.rows(), map.cols()), 4.0, 12.0);
+  for (std::size_t k = 0; k < sources.size(); ++k) {
+    // Each panel is scaled to its source's range; they share one colour bar and one legend below.
+    figures::GridHeatmap spec = score_map_spec(map, scores[k], subgoals[k]);
+    spec.cell_size = cell;
+    spec.colorbar = false;
+    spec.legend = false;
+    figures::Figure panel = figures::heatmap_figure(spec);
+    panel.names = {sources[k]};
+    grid.panels.back().push_back(std::move(panel));
+    grid.column_labels.push_back(sources[k]);
+  }
+  grid.footers.push_back(figures::colorbar_figure("score, scaled to each source's range", 0.0, 1.0, 160.0));
+  grid.footers.push_back(figures::marker_legend_figure(!map.bottleneck_groups().empty(), true, false));
+  return figures::compose_grid(grid);
+}
 
-  double max_value = 0.0;
-  for (const double v : values) max_value = std::max(max_value, v);
-  for (int r = 0; r < bins.rows; ++r) {
-    for (int c = 0; c < bins.cols; ++c) {
-      const double v = values[static_cast<std::size_t>(bins.index(Cell{r, c}))];
-      if (!(v > 0.0) || max_value <= 0.0) continue;
-      const Rect b = bins.rect(Cell{r, c});
-      const double x1 = std::min(b.x1, g.width);
-      const double y1 = std::min(b.y1, g.height);
-      const int x = static_cast<int>(std::lround(px(b.x0)));
-      const int y = static_cast<int>(std::lround(py(y1)));
-      img.fill_rect(x, y, static_cast<int>(std::lround(px(x1))) - x, static_cast<int>(std::lround(py(b.y0))) - y,
-                    red(v / max_value));
+std::vector<figures::Figure> learning_curve_grid(const options::DownstreamResult& r,
+                                                 std::span<const options::LearnerKind> learners, int runs) {
+  figures::Grid grid;
+  grid.title = fmt::format("{}: steps per episode, mean and 95% Student-t band over {} runs", r.map_name, runs);
+  grid.max_columns = 4;
+  for (const options::TaskInfo& t : r.tasks)
+    grid.column_labels.push_back(fmt::format("{} ({},{})", t.name, t.goal.row, t.goal.col));
+  std::vector<figures::Series> legend_series;
+  for (std::size_t i = 0; i < r.configurations.size(); ++i)
+    legend_series.push_back({r.configurations[i], {}, {}, {}, {}, static_cast<int>(i)});
+  for (options::LearnerKind k : learners) {
+    grid.row_labels.emplace_back(learner_name(k));
+    grid.panels.emplace_back();
+    for (std::size_t task = 0; task < r.tasks.size(); ++task) {
+      figures::LinePlot plot;
+      plot.title = fmt::format("optimal {:.1f} steps", r.tasks[task].optimal_steps);
+      plot.x_label = "episode";
+      plot.y_label = "steps per episode";
+      plot.log_y = true;
+      plot.legend = false;
+      plot.width = 250;
+      plot.height = 170;
+      for (std::size_t i = 0; i < r.configurations.size(); ++i) {
+        const options::ConfigurationResult* c = r.find(task, r.configurations[i], k);
+        if (c == nullptr) continue;
+        figures::Series s;
+        s.label = r.configurations[i];
+        s.style = static_cast<int>(i);
+        for (std::size_t e = 0; e < c->curve.size(); ++e) {
+          s.x.push_back(static_cast<double>(e + 1));
+          s.y.push_back(c->curve[e].mean);
+          s.lo.push_back(c->curve[e].lo);
+          s.hi.push_back(c->curve[e].hi);
+        }
+        plot.series.push_back(std::move(s));
+      }
+      plot.references.push_back({r.tasks[task].optimal_steps, "optimal expected steps"});
+      grid.panels.back().push_back(figures::line_plot_figure(plot));
     }
   }
-  const plot::Rgb wall_grey{70, 70, 70};
-  for (const Rect& w : g.wall_rects) {
-    const int x = static_cast<int>(std::lround(px(w.x0)));
-    const int y = static_cast<int>(std::lround(py(w.y1)));
-    img.fill_rect(x, y, static_cast<int>(std::lround(px(w.x1))) - x, static_cast<int>(std::lround(py(w.y0))) - y,
-                  wall_grey);
-  }
-  const auto outline = [&](const Rect& r, plot::Rgb color, int thickness) {
-    const int x = static_cast<int>(std::lround(px(r.x0)));
-    const int y = static_cast<int>(std::lround(py(r.y1)));
-    img.draw_rect(x, y, static_cast<int>(std::lround(px(r.x1))) - x + 1,
-                  static_cast<int>(std::lround(py(r.y0))) - y + 1, color, thickness);
-  };
-  outline(g.goal, plot::Rgb{0, 160, 60}, 3);
-  for (const Rect& d : g.doorways) outline(d, plot::Rgb{30, 90, 220}, 2);
-  for (const Segment& w : g.wall_segments) img.draw_line(px(w.a.x), py(w.a.y), px(w.b.x), py(w.b.y), plot::black, 4);
-  img.draw_rect(margin - 2, top - 2, arena_w + 4, arena_h + 4, plot::black, 2);
-  for (const Vec2 s : g.starts) {
-    const int x = static_cast<int>(std::lround(px(s.x)));
-    const int y = static_cast<int>(std::lround(py(s.y)));
-    img.draw_text(x - 3, y - 4, "S", plot::Rgb{0, 0, 160});
-  }
-  const double dot = std::max(2.0, 0.22 * bins.bin_size * scale);
+  grid.footers.push_back(
+      figures::legend_figure(legend_series, {{0.0, "optimal expected steps (per task)"}}, 4 * 260.0));
+  return figures::compose_grid(grid);
+}
+
+figures::Figure binned_map_figure(const continuous::RoomsGeometry& g, const continuous::BinGrid& bins,
+                                  std::span<const double> values, std::span<const Cell> subgoals,
+                                  const std::string& title) {
+  using namespace continuous;
+  figures::ArenaMap spec;
+  spec.width = g.width;
+  spec.height = g.height;
+  for (int r = 0; r < bins.rows; ++r)
+    for (int c = 0; c < bins.cols; ++c) {
+      const Rect b = bins.rect(Cell{r, c});
+      spec.bins.push_back({b.x0, b.y0, std::min(b.x1, g.width), std::min(b.y1, g.height)});
+      const auto i = static_cast<std::size_t>(bins.index(Cell{r, c}));
+      spec.bin_values.push_back(i < values.size() ? values[i] : 0.0);
+    }
+  for (const Rect& w : g.wall_rects) spec.wall_boxes.push_back({w.x0, w.y0, w.x1, w.y1});
+  for (const Segment& w : g.wall_segments) spec.wall_segments.push_back({w.a.x, w.a.y, w.b.x, w.b.y});
+  spec.goal = figures::Box{g.goal.x0, g.goal.y0, g.goal.x1, g.goal.y1};
+  for (const Rect& d : g.doorways) spec.doorways.push_back({d.x0, d.y0, d.x1, d.y1});
+  for (const Vec2 s : g.starts) spec.starts.emplace_back(s.x, s.y);
   for (const Cell c : subgoals) {
     const Vec2 m = bins.rect(c).center();
-    img.fill_circle(px(m.x), py(m.y), dot, plot::black);
+    spec.subgoals.emplace_back(m.x, m.y);
   }
-  img.draw_text(margin, 6, title, plot::black, 2);
-  // Colour bar: white (0) to red (max).
-  const int bar_y = top + arena_h + margin;
-  const int bar_w = std::min(200, arena_w / 2);
-  for (int i = 0; i < bar_w; ++i)
-    img.fill_rect(margin + 30 + i, bar_y, 1, 12, red(static_cast<double>(i) / (bar_w - 1)));
-  img.draw_rect(margin + 30, bar_y, bar_w, 12, plot::black);
-  img.draw_text(margin, bar_y + 2, "0", plot::black);
-  img.draw_text(margin + 36 + bar_w, bar_y + 2, "max " + number_text(max_value), plot::black);
-  return img;
+  spec.subgoal_radius = 0.22 * bins.bin_size;
+  spec.title = title;
+  spec.value_label = "model changes";
+  return figures::arena_figure(spec);
+}
+
+std::vector<std::string> write_pages(const std::vector<figures::Figure>& pages, const std::string& directory,
+                                     const std::string& stem, std::span<const figures::Format> formats) {
+  std::vector<std::string> written;
+  for (std::size_t p = 0; p < pages.size(); ++p) {
+    const std::string name = p == 0 ? stem : fmt::format("{}-page{}", stem, p + 1);
+    figures::write_figure(pages[p], directory + "/" + name, formats);
+    for (figures::Format f : formats) written.push_back(fmt::format("{}.{}", name, figures::format_extension(f)));
+  }
+  return written;
 }
 
 }  // namespace subgoal::cli

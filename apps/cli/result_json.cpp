@@ -13,6 +13,13 @@ nlohmann::json interval_json(const Interval& i) {
   return {{"mean", number(i.mean)}, {"lo", number(i.lo)}, {"hi", number(i.hi)}, {"n", i.n}};
 }
 
+nlohmann::json interval_methods_json() {
+  return {{"level", 0.95},
+          {"means", "Student-t: mean +- t(0.975; n-1) sd / sqrt(n), clipped to the metric's range; none for n < 2"},
+          {"proportions", "Wilson score interval"},
+          {"proportion_metrics", {"doorway_hit_r1", "success"}}};
+}
+
 nlohmann::json cells_json(const GridMap& map, const SubgoalList& list) {
   nlohmann::json out = nlohmann::json::array();
   for (StateId s : list) out.push_back({map.cell(s).row, map.cell(s).col});

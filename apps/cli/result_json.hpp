@@ -10,6 +10,8 @@ namespace subgoal::cli {
 
 /// One interval as {"mean", "lo", "hi", "n"} (NaN becomes null).
 nlohmann::json interval_json(const Interval& i);
+/// The interval methods of the results (the "intervals" entry of results.json).
+nlohmann::json interval_methods_json();
 /// One metric row, with environment, slip and source names resolved.
 nlohmann::json metric_json(const SweepConfig& config, const MetricRow& row);
 /// One run: per-episode summaries, final scores, subgoals and diagnostics per source, and (when

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "subgoal/error.hpp"
+#include "subgoal/figures/figure.hpp"
 
 namespace subgoal::cli {
 
@@ -29,6 +30,8 @@ void add_run_options(CLI::App& app, RunOptions& o) {
   app.add_option("--param", o.params, "source parameter SOURCE.KEY=VALUE (or KEY=VALUE with one source); repeatable");
   app.add_option("--out", o.out, "directory for result files (created; files are replaced atomically)");
   app.add_option("--format", o.format, "stdout format: table, json or csv")->capture_default_str();
+  app.add_option("--figure-format", o.figure_format, "figure files: comma-separated png, svg, pdf")
+      ->capture_default_str();
   app.add_option("--threads", o.threads, "worker threads (0 = all cores); results do not depend on it")
       ->capture_default_str();
   app.add_flag("--progress", o.progress, "always draw the progress bar on stderr");
@@ -43,6 +46,7 @@ void check_format(const std::string& format) {
 SweepConfig make_sweep(const RunOptions& o, std::vector<std::shared_ptr<const GridMap>> maps,
                        std::vector<std::string> sources, std::vector<double> slips) {
   check_format(o.format);
+  figures::parse_formats(o.figure_format);
   SweepConfig c;
   c.maps = std::move(maps);
   c.sources = std::move(sources);

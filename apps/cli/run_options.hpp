@@ -34,6 +34,7 @@ struct RunOptions {
   std::vector<std::string> params;  ///< SOURCE.KEY=VALUE, or KEY=VALUE with a single source
   std::string out;
   std::string format = "table";
+  std::string figure_format = "png,svg";  ///< --figure-format: png, svg and/or pdf
   int threads = 0;
   bool progress = false;
   bool no_progress = false;

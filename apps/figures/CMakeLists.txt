@@ -1,8 +1,8 @@
-# subgoal::figures - figures as functions from data to a drawing (heatmaps of a map, learning
-# curves, comparison grids), written as PNG files.
+# subgoal::figures - figures as functions from data to a Cairo drawing (map heatmaps, learning
+# curves, comparison grids), written as PNG, SVG and PDF. Text uses DejaVu Sans (fonts-dejavu-core).
 find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 file(GLOB SUBGOAL_FIGURE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(subgoal_figures STATIC ${SUBGOAL_FIGURE_SOURCES})
@@ -14,4 +14,4 @@ target_include_directories(subgoal_figures PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(subgoal_figures
   PUBLIC subgoal::core
-  PRIVATE fmt::fmt PkgConfig::STB $<BUILD_INTERFACE:subgoal_warnings>)
+  PRIVATE fmt::fmt PkgConfig::CAIRO $<BUILD_INTERFACE:subgoal_warnings>)

@@ -180,6 +180,10 @@ TEST_CASE("cli: compare gives identical results whatever the thread count") {
   CHECK(fs::exists(one / "results.csv"));
   CHECK(fs::exists(one / "manifest.json"));
   CHECK(fs::exists(one / "figure-two-rooms-v1-p0.33.png"));
+  // Figure and report bytes do not depend on the thread count either.
+  for (const char* f :
+       {"figure-two-rooms-v1-p0.33.png", "figure-two-rooms-v1-p0.33.svg", "figure-hallway-v1-p0.png", "report.html"})
+    CHECK(subgoal::read_file((one / f).string()) == subgoal::read_file((two / f).string()));
   // The oracle is the ceiling: it hits every doorway.
   for (const auto& row : ra["metrics"])
     if (row["source"] == "oracle") CHECK(row["recall_r0"]["mean"] == 1.0);

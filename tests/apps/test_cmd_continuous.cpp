@@ -16,6 +16,7 @@
 #include "cli/figures.hpp"
 #include "cli_test_helpers.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/figures/heatmap.hpp"
 
 namespace fs = std::filesystem;
 
@@ -160,18 +161,41 @@ TEST_CASE("geometry JSON round-trips and rejects unknown keys") {
   CHECK_THROWS_AS(subgoal::cli::geometry_from_json(doc), subgoal::ConfigError);
 }
 
-TEST_CASE("the binned-map figure shows the maximum bin in full red and walls in black") {
+TEST_CASE("the binned-map figure shades bins by value / max with the colour bar's ramp, walls in black") {
+  namespace fig = subgoal::figures;
   const subgoal::continuous::RoomsGeometry g = subgoal::continuous::RoomsGeometry::two_rooms();
   const subgoal::continuous::BinGrid b = subgoal::continuous::BinGrid::over(g, 0.1);
   std::vector<double> v(static_cast<std::size_t>(b.size()), 0.0);
   v[static_cast<std::size_t>(b.index(subgoal::Cell{0, 1}))] = 4.0;
   v[static_cast<std::size_t>(b.index(subgoal::Cell{0, 2}))] = 2.0;
-  const subgoal::plot::Image img = subgoal::cli::render_binned_map(g, b, v, {}, "test", 100);
-  CHECK(img.width() == 100 + 24);
-  // Bin (0, c) centre: x = 12 + 10 c + 5, y = top + 5, top = title + 12.
-  const int top = subgoal::plot::Image::text_height(2) + 10 + 12;
-  CHECK(img.get(12 + 15, top + 5) == subgoal::plot::Rgb{255, 0, 0});
-  CHECK(img.get(12 + 25, top + 5) == subgoal::plot::Rgb{255, 128, 128});
-  CHECK(img.get(12 + 50, top + 80) == subgoal::plot::black);  // the wall segment at x = 0.5
-  CHECK(img.get(12 + 35, top + 80) == subgoal::plot::white);  // an empty bin
+  const fig::Figure f = subgoal::cli::binned_map_figure(g, b, v, {}, "test");
+  const double scale = 2.0;  // pixels per point
+  const fig::Raster img = fig::rasterize(f, scale);
+  // Recover the layout from the figure kind (the CLI's spec: arena size, default scale).
+  fig::ArenaMap spec;
+  spec.width = g.width;
+  spec.height = g.height;
+  spec.title = "test";
+  spec.value_label = "model changes";
+  spec.goal = fig::Box{};
+  spec.doorways.resize(g.doorways.size());
+  const fig::ArenaLayout L = fig::arena_layout(spec);
+  const auto pixel = [&](double x, double y) {  // arena point -> raster pixel
+    return img.at(static_cast<int>((L.arena_x + x * L.scale) * scale),
+                  static_cast<int>((L.arena_y + (g.height - y) * L.scale) * scale));
+  };
+  const subgoal::continuous::Rect r01 = b.rect(subgoal::Cell{0, 1}), r02 = b.rect(subgoal::Cell{0, 2});
+  CHECK(pixel(r01.center().x, r01.center().y) == fig::arena_color(1.0));
+  CHECK(pixel(r02.center().x, r02.center().y) == fig::arena_color(0.5));
+  CHECK(fig::arena_color(0.0) == fig::white);
+  // The colour bar repeats the ramp: its right end is the maximum's colour, its left end white.
+  const fig::Rgb bar_right =
+      img.at(static_cast<int>((L.bar_x + L.bar_w - 1) * scale), static_cast<int>((L.bar_y + L.bar_h / 2) * scale));
+  const fig::Rgb bar_left =
+      img.at(static_cast<int>((L.bar_x + 1) * scale), static_cast<int>((L.bar_y + L.bar_h / 2) * scale));
+  CHECK(std::abs(bar_right.r - fig::arena_color(1.0).r) <= 3);
+  CHECK(std::abs(bar_right.g - fig::arena_color(1.0).g) <= 3);
+  CHECK(bar_left.g >= 250);
+  CHECK(pixel(0.5, 0.8) == fig::black);   // the wall segment at x = 0.5
+  CHECK(pixel(0.35, 0.8) == fig::white);  // an empty bin
 }
