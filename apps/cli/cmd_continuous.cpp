@@ -17,6 +17,8 @@
 #include "cli/result_json.hpp"
 #include "cli/validate.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/figures/grid.hpp"
+#include "subgoal/figures/line_plot.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/study/continuous_experiment.hpp"
 
@@ -37,6 +39,7 @@ struct ContinuousOptions {
   std::string geometry;
   std::string out;
   std::string format = "table";
+  std::string figure_format = "png,svg";
   bool progress = false;
   bool no_progress = false;
   std::vector<std::string> argv;
@@ -257,9 +260,9 @@ std::string events_csv(const ContinuousReport& rep) {
   return out;
 }
 
-plot::Image learning_curve(const ContinuousReport& rep) {
-  plot::Series ret{"mean return (95% band)", {}, {}, {}, {}};
-  plot::Series ok{"goal reached (fraction of runs)", {}, {}, {}, {}};
+figures::Figure learning_curve(const ContinuousReport& rep) {
+  figures::Series ret{"mean return (95% Student-t band)", {}, {}, {}, {}, 0};
+  figures::Series ok{"goal reached (95% Wilson band)", {}, {}, {}, {}, 1};
   for (std::size_t e = 0; e < rep.returns.size(); ++e) {
     const double x = static_cast<double>(e + 1);
     ret.x.push_back(x);
@@ -268,16 +271,23 @@ plot::Image learning_curve(const ContinuousReport& rep) {
     ret.hi.push_back(rep.returns[e].hi);
     ok.x.push_back(x);
     ok.y.push_back(rep.success[e].mean);
+    ok.lo.push_back(rep.success[e].lo);
+    ok.hi.push_back(rep.success[e].hi);
   }
-  plot::LinePlot a{fmt::format("continuous rooms: return per episode ({} runs)", rep.runs.size()),
-                   "episode",
-                   "return",
-                   {ret},
-                   560,
-                   380,
-                   false};
-  plot::LinePlot b{"goal reached", "episode", "fraction of runs", {ok}, 560, 380, false};
-  return plot::compose_grid({{plot::render_line_plot(a), plot::render_line_plot(b)}});
+  figures::LinePlot a;
+  a.title = fmt::format("return per episode ({} runs)", rep.runs.size());
+  a.x_label = "episode";
+  a.y_label = "return";
+  a.series = {ret};
+  figures::LinePlot b;
+  b.title = "goal reached";
+  b.x_label = "episode";
+  b.y_label = "fraction of runs";
+  b.series = {ok};
+  figures::Grid grid;
+  grid.title = "continuous rooms: learning curve";
+  grid.panels = {{figures::line_plot_figure(a), figures::line_plot_figure(b)}};
+  return figures::compose_grid(grid).front();
 }
 
 int run_continuous(ContinuousOptions& o, Streams& io) {
@@ -286,6 +296,7 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   try {
     if (o.format != "table" && o.format != "json" && o.format != "csv")
       throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json, csv)", o.format));
+    figures::parse_formats(o.figure_format);
     c.dqn.hidden = parse_int_list("hidden", o.hidden, 1, 4096);
     c.dqn.optimizer.kind = parse_optimizer(o.optimizer);
     c.dqn.loss = parse_loss(o.loss);
@@ -328,30 +339,40 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
 
   int code = 0;
   if (output) {
+    const std::vector<figures::Format> formats = figures::parse_formats(o.figure_format);
     // Results first, figures after: a figure that cannot be drawn loses nothing else.
     output->write("continuous.json", doc.dump(1) + "\n");
     output->write("events.csv", events_csv(rep));
     output->write("manifest.json", make_manifest("continuous", o.argv, config_json(c)).dump(1) + "\n");
+    figures::Grid grid;
+    grid.panels.emplace_back();
+    grid.max_columns = 4;
     for (const CheckpointSummary& cs : rep.checkpoints) {
       const std::string title = rep.runs.size() == 1
                                     ? fmt::format("model changes, episode {} (seed {})", cs.episode, c.seed)
                                     : fmt::format("model changes, episode {} ({} runs)", cs.episode, rep.runs.size());
-      output->write_figure(fmt::format("model-changes-ep{}.png", cs.episode), [&] {
-        return render_binned_map(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total, title);
-      });
+      output->write_figure(
+          fmt::format("model-changes-ep{}", cs.episode),
+          [&] { return binned_map_figure(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total, title); }, formats);
+      grid.panels.back().push_back(binned_map_figure(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total,
+                                                     fmt::format("episode {}", cs.episode)));
     }
-    output->write_figure("model-changes.png", [&] {
-      std::vector<plot::Image> panels;
-      for (const CheckpointSummary& cs : rep.checkpoints)
-        panels.push_back(render_binned_map(c.geometry, rep.bins, cs.binned_total, cs.subgoals_total,
-                                           fmt::format("episode {}", cs.episode)));
-      return plot::compose_grid(
-          {panels}, {}, {},
-          fmt::format("{}: model changes (red) and detected regions (dots), slip {}", c.geometry.name, c.env.slip));
-    });
-    output->write_figure("learning-curve.png", [&] { return learning_curve(rep); });
+    grid.title = fmt::format("{}: model changes and detected regions (dots), slip {}", c.geometry.name, c.env.slip);
+    std::vector<figures::Figure> pages;
+    try {
+      pages = figures::compose_grid(grid);
+    } catch (const std::exception& e) {
+      io.err << "warning: model-changes not drawn: " << e.what() << "\n";
+      code = 1;
+    }
+    for (std::size_t page = 0; page < pages.size(); ++page)
+      output->write_figure(
+          page == 0 ? std::string("model-changes") : fmt::format("model-changes-page{}", page + 1),
+          [&, page] { return pages[page]; }, formats);
+    output->write_figure(
+        "learning-curve", [&] { return learning_curve(rep); }, formats);
     output->commit();
-    code = report_figure_failures(*output, io.err);
+    code = std::max(code, report_figure_failures(*output, io.err));
   }
 
   if (o.format == "json") {
@@ -507,6 +528,8 @@ Command make_continuous_command() {
         sub.add_option("--nms", o->nms, "local-max or greedy")->capture_default_str();
         sub.add_option("--out", o->out, "directory for result files (created; files are replaced atomically)");
         sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
+        sub.add_option("--figure-format", o->figure_format, "figure files: comma-separated png, svg, pdf")
+            ->capture_default_str();
         sub.add_option("--threads", c.threads, "worker threads (0 = all cores); results do not depend on it")
             ->capture_default_str();
         sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");

@@ -49,6 +49,7 @@ int run_detect(const DetectOptions& o, Streams& io) {
   const bool states_in_json = o.states == "json";
   check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed);
   std::optional<OutputSet> output;  // the output folder is checked before any work
+  const std::vector<figures::Format> figure_formats = figures::parse_formats(o.run.figure_format);
   if (!o.run.out.empty()) output.emplace(o.run.out);
 
   SweepResult result;
@@ -148,21 +149,29 @@ int run_detect(const DetectOptions& o, Streams& io) {
     }
     for (std::size_t k = 0; k < sources.size(); ++k) {
       const RunResult& first = result.runs.front();
-      output->write_figure(fmt::format("heatmap-{}.png", source_stems[k]), [&] {
-        return render_score_map(*map, first.final_scores[k], first.history[k].back().subgoals,
-                                fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map->name(), o.slip,
-                                            config.run.episodes, first.seed));
-      });
+      output->write_figure(
+          fmt::format("heatmap-{}", source_stems[k]),
+          [&] {
+            return score_map_figure(*map, first.final_scores[k], first.history[k].back().subgoals,
+                                    fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map->name(), o.slip,
+                                                config.run.episodes, first.seed),
+                                    true, 12.0, fmt::format("{} score", sources[k]));
+          },
+          figure_formats);
       if (result.runs.size() > 1) {
-        output->write_figure(fmt::format("heatmap-{}-mean.png", source_stems[k]), [&] {
-          std::vector<double> mean(n, 0.0);
-          for (const RunResult& run : result.runs)
-            for (std::size_t s = 0; s < mean.size(); ++s)
-              mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
-          return render_score_map(
-              *map, mean, {},
-              fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(), result.runs.size()));
-        });
+        output->write_figure(
+            fmt::format("heatmap-{}-mean", source_stems[k]),
+            [&] {
+              std::vector<double> mean(n, 0.0);
+              for (const RunResult& run : result.runs)
+                for (std::size_t s = 0; s < mean.size(); ++s)
+                  mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
+              return score_map_figure(
+                  *map, mean, {},
+                  fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(), result.runs.size()), true,
+                  12.0, fmt::format("mean {} score", sources[k]));
+            },
+            figure_formats);
       }
     }
     output->commit();

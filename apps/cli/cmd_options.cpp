@@ -17,7 +17,7 @@
 #include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/experiment.hpp"
-#include "subgoal/figures/plot.hpp"
+#include "subgoal/figures/heatmap.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/options.hpp"
 #include "subgoal/study/downstream.hpp"
@@ -59,14 +59,15 @@ struct OptionsCommandOptions {
   std::vector<std::string> params;
   std::string out;
   std::string format = "table";
+  std::string figure_format = "png,svg";
   std::vector<std::string> argv;
 };
 
-/// One option on its map: the initiation set tinted, the value of the option's own policy
+/// One option on its map: the initiation set outlined, the value of the option's own policy
 /// (pseudo-reward, exact on the model) as colour, greedy arrows, the subgoal dotted.
-plot::Image render_option(const GridMap& map, const Option& option, std::span<const double> value,
-                          const std::string& title) {
-  plot::GridHeatmap spec;
+figures::Figure render_option(const GridMap& map, const Option& option, std::span<const double> value,
+                              const std::string& title) {
+  figures::GridHeatmap spec;
   spec.rows = map.rows();
   spec.cols = map.cols();
   const auto cells = static_cast<std::size_t>(map.rows() * map.cols());
@@ -89,7 +90,8 @@ plot::Image render_option(const GridMap& map, const Option& option, std::span<co
     for (StateId s : group) spec.ground_truth.push_back(map.cell(s));
   if (option.subgoal() >= 0) spec.subgoals.push_back(map.cell(option.subgoal()));
   spec.title = title;
-  return plot::render_grid_heatmap(spec);
+  spec.value_label = "option value (own pseudo-reward)";
+  return figures::heatmap_figure(spec);
 }
 
 int run_options(const OptionsCommandOptions& o, Streams& io) {
@@ -104,6 +106,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   if (o.out.empty()) throw ConfigError("out", "an output directory is required: --out DIR");
   if (o.format != "table" && o.format != "json")
     throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json)", o.format));
+  const std::vector<figures::Format> figure_formats = figures::parse_formats(o.figure_format);
   DetectionRunConfig detection;
   detection.episodes = o.episodes;
   detection.sarsa.discount = o.discount;
@@ -176,7 +179,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   for (const auto& [name, p] : params)
     for (const auto& [key, value] : p) config["source_params"][name][key] = value;
   nlohmann::json summary = nlohmann::json::array();
-  std::vector<std::pair<std::string, std::function<plot::Image()>>> figures;
+  std::vector<std::pair<std::string, std::function<figures::Figure()>>> drawings;  // drawn after the results
   std::vector<std::vector<std::string>> rows = {{"source", "subgoals", "options", "skipped (goal)",
                                                  "skipped (unreached)", "mean |I|", "policy value vs planned",
                                                  "min reach (slip 0)", fmt::format("min reach (slip {})", o.slip)}};
@@ -209,12 +212,15 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
       min_reach_slip_free = std::min(min_reach_slip_free, reach_slip_free);
       min_reach = std::min(min_reach, reach);
       const Cell g = map->cell(option.subgoal());
-      const std::string png = fmt::format("{}/option-{}-r{}c{}.png", b.label, i, g.row, g.col);
-      figures.push_back({png, [&map, &option, &b, i, g] {
-                           return render_option(*map, option, b.values[i],
-                                                fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row, g.col,
-                                                            option.initiation_set().size()));
-                         }});
+      const std::string stem = fmt::format("{}/option-{}-r{}c{}", b.label, i, g.row, g.col);
+      const bool has_png =
+          std::find(figure_formats.begin(), figure_formats.end(), figures::Format::png) != figure_formats.end();
+      const std::string png = has_png ? stem + ".png" : std::string();
+      drawings.push_back({stem, [&map, &option, &b, i, g] {
+                            return render_option(*map, option, b.values[i],
+                                                 fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row, g.col,
+                                                             option.initiation_set().size()));
+                          }});
       list.push_back({{"name", option.name()},
                       {"subgoal", {g.row, g.col}},
                       {"initiation_size", option.initiation_set().size()},
@@ -241,7 +247,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   output.write("options.json", doc.dump(1) + "\n");
   output.write("manifest.json", make_manifest("options", o.argv, config).dump(1) + "\n");
   // Figures after the results, so a figure that cannot be drawn loses nothing else.
-  for (const auto& [name, draw] : figures) output.write_figure(name, draw);
+  for (const auto& [stem, draw] : drawings) output.write_figure(stem, draw, figure_formats);
   output.commit();
   const int code = report_figure_failures(output, io.err);
 
@@ -254,7 +260,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
       map->name(), o.episodes, o.seed, o.slip, o.construction, o.initiation, o.policy);
   io.out << format_table(rows);
   io.out << fmt::format(
-      "wrote {}/options-<source>.json, one PNG per option in {}/<source>/, options.json, manifest.json\n", o.out,
+      "wrote {}/options-<source>.json, one figure per option in {}/<source>/, options.json, manifest.json\n", o.out,
       o.out);
   return code;
 }
@@ -288,6 +294,8 @@ Command make_options_command() {
                            "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable");
             sub.add_option("--out", o->out, "output directory (required; created)");
             sub.add_option("--format", o->format, "stdout format: table or json")->capture_default_str();
+            sub.add_option("--figure-format", o->figure_format, "figure files: comma-separated png, svg, pdf")
+                ->capture_default_str();
             return [o, &io]() {
               o->argv = io.argv;
               return run_options(*o, io);

@@ -141,15 +141,19 @@ void OutputSet::write(std::string_view relative, std::string_view content) {
   write_whole_file(path(relative), content);
 }
 
-bool OutputSet::write_figure(std::string_view relative, const std::function<plot::Image()>& draw) {
-  std::vector<std::uint8_t> png;
+bool OutputSet::write_figure(std::string_view relative_stem, const std::function<figures::Figure()>& draw,
+                             std::span<const figures::Format> formats) {
+  std::vector<std::pair<std::string, std::string>> files;
   try {
-    png = plot::encode_png(draw());
+    const figures::Figure figure = draw();
+    for (const figures::Format format : formats)
+      files.emplace_back(fmt::format("{}.{}", relative_stem, figures::format_extension(format)),
+                         figures::render(figure, format));
   } catch (const std::exception& e) {
-    figure_failures_.push_back(fmt::format("figure '{}' not written: {}", relative, escape_for_message(e.what())));
+    figure_failures_.push_back(fmt::format("figure '{}' not written: {}", relative_stem, escape_for_message(e.what())));
     return false;
   }
-  write(relative, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  for (const auto& [name, bytes] : files) write(name, bytes);
   return true;
 }
 

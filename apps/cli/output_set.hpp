@@ -13,7 +13,9 @@
 #include <string_view>
 #include <vector>
 
-#include "subgoal/figures/plot.hpp"
+#include <span>
+
+#include "subgoal/figures/figure.hpp"
 
 namespace subgoal::cli {
 
@@ -41,9 +43,10 @@ class OutputSet {
   void make_folder(std::string_view relative);
   /// Writes a file into the staging folder (write_whole_file).
   void write(std::string_view relative, std::string_view content);
-  /// Draws and writes a PNG; a failure (figure too large, ...) is recorded in `figure_failures()`
-  /// and does not stop the set. Returns whether the figure was written.
-  bool write_figure(std::string_view relative, const std::function<plot::Image()>& draw);
+  /// Draws a figure and writes `relative_stem` + "." + extension for each format; a failure is
+  /// recorded in `figure_failures()` and does not stop the set. Returns whether it was written.
+  bool write_figure(std::string_view relative_stem, const std::function<figures::Figure()>& draw,
+                    std::span<const figures::Format> formats);
   /// One line per figure that could not be written.
   const std::vector<std::string>& figure_failures() const noexcept { return figure_failures_; }
   /// Replaces the target with the staging folder atomically. Throws Error on failure (the
