@@ -11,6 +11,7 @@ add_library(subgoal_core STATIC
   src/grid_map.cpp
   src/grid_world.cpp
   src/benchmark_rooms.cpp
+  src/room_generator.cpp
   src/sarsa.cpp
   src/transition_graph.cpp
   src/postprocess.cpp

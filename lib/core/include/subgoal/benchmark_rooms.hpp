@@ -21,15 +21,16 @@ struct BenchmarkRoom {
 
 /// All built-in rooms, in the paper's order.
 const std::vector<BenchmarkRoom>& benchmark_rooms();
-/// The map of a built-in room by versioned name or alias. Throws ConfigError("env", ...) listing
-/// the valid names when unknown.
+/// The map of a built-in room by versioned name or alias, or of a generated map by its address
+/// `rooms-v1:seed=N` (room_generator.hpp). Throws ConfigError("env", ...) listing the valid names
+/// when unknown.
 GridMap load_benchmark_room(std::string_view name);
 /// The text of an open `rows` x `cols` room with walls around it, start at the top-left free cell
 /// and goal at the bottom-right one (no ground truth): the scaling workload of the benchmarks.
 /// Throws ConfigError unless rows, cols >= 1 and rows * cols >= 2.
 std::string open_room_text(int rows, int cols);
-/// Resolves an alias to the versioned name (returns `name` itself when already versioned).
-/// Throws ConfigError when unknown.
+/// Resolves an alias to the versioned name (returns `name` itself when already versioned; a
+/// generated map's address in its canonical form `rooms-v1:seed=N`). Throws ConfigError when unknown.
 std::string canonical_room_name(std::string_view name);
 
 }  // namespace subgoal
