@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
 #include "cli/command.hpp"
@@ -14,6 +15,8 @@
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/room_generator.hpp"
+#include "subgoal/study/pooled.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -30,10 +33,37 @@ struct CompareOptions {
 
 std::string slip_label(double p) { return fmt::format("{:g}", p); }
 
+// The comma-separated items of an --envs list, trimmed, empty ones dropped.
+std::vector<std::string> split_env_items(const std::string& text) {
+  std::vector<std::string> items;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    std::string item = text.substr(begin, end - begin);
+    item.erase(0, item.find_first_not_of(' '));
+    item.erase(item.find_last_not_of(' ') + 1);
+    if (!item.empty()) items.push_back(std::move(item));
+    begin = end + 1;
+  }
+  return items;
+}
+
 int run_compare(CompareOptions o, Streams& io) {
   std::vector<std::string> room_names;
   for (const auto& room : benchmark_rooms()) room_names.emplace_back(room.name);
   for (const auto& room : benchmark_rooms()) room_names.emplace_back(room.alias);
+  // Generated maps (rooms-v1:seed=N, :seeds=A..B, :dev, :test) are split off first; the rest of
+  // the list names built-in rooms as before.
+  std::vector<std::string> generated, builtin;
+  for (const auto& item : split_env_items(o.envs)) {
+    if (!is_generated_rooms_name(item)) {
+      builtin.push_back(item);
+      continue;
+    }
+    for (auto& name : expand_generated_rooms(item))
+      if (std::find(generated.begin(), generated.end(), name) == generated.end()) generated.push_back(std::move(name));
+  }
+  if (!generated.empty()) o.envs = builtin.empty() ? "none" : fmt::format("{}", fmt::join(builtin, ","));
   std::vector<std::shared_ptr<const GridMap>> maps;
   if (!o.envs.empty() && o.envs != "none") {
     std::vector<std::string> canonical;
@@ -46,6 +76,7 @@ int run_compare(CompareOptions o, Streams& io) {
       if (std::find(canonical.begin(), canonical.end(), std::string(room.name)) != canonical.end())
         maps.push_back(std::make_shared<const GridMap>(load_benchmark_room(room.name)));
   }
+  for (const auto& name : generated) maps.push_back(std::make_shared<const GridMap>(load_generated_rooms(name)));
   for (const auto& file : o.map_files) maps.push_back(std::make_shared<const GridMap>(GridMap::load(file)));
   std::vector<std::string> all_names;
   for (const auto& e : all_sources().entries()) all_names.push_back(e.name);
@@ -107,6 +138,7 @@ int run_compare(CompareOptions o, Streams& io) {
     // A figure grid per room and slip (the paper's Figure 9): rows = sources, columns = the scaled
     // score map and the detected subgoals, for run 0.
     for (std::size_t m = 0; m < config.maps.size(); ++m) {
+      if (is_generated_rooms_name(config.maps[m]->name())) continue;  // hundreds of maps: no figures
       for (std::size_t p = 0; p < config.slips.size(); ++p) {
         const RunResult& run = result.runs[(m * config.slips.size() + p) * static_cast<std::size_t>(config.runs)];
         std::vector<std::vector<plot::Image>> panels;
@@ -126,6 +158,40 @@ int run_compare(CompareOptions o, Streams& io) {
     write_json(o.run.out + "/manifest.json", make_manifest("compare", io.argv, sweep_to_json(config)));
   }
 
+  // Generated maps: the table pooled over maps with the count-matched chance level (docs/held-out.md).
+  std::string pooled_table;
+  if (!generated.empty()) {
+    std::vector<std::vector<std::string>> rows = {
+        {"p", "source", "maps", "F1@0", "chance", "F1@1", "chance", "P@1", "chance", "R@1", "chance", "subgoals"}};
+    std::vector<std::vector<std::string>> pooled_csv = {{"slip", "source", "maps", "metric", "mean", "lo", "hi"}};
+    for (const PooledRow& row : pool_over_maps(config, result)) {
+      const std::string slip = slip_label(config.slips[row.slip_index]);
+      const std::string& source = config.sources[row.source_index];
+      rows.push_back({slip, source, std::to_string(row.maps), interval_text(row.f1[0]), interval_text(row.chance_f1[0]),
+                      interval_text(row.f1[1]), interval_text(row.chance_f1[1]), interval_text(row.precision[1]),
+                      interval_text(row.chance_precision[1]), interval_text(row.recall[1]),
+                      interval_text(row.chance_recall[1]), interval_text(row.detected, 1)});
+      auto add = [&](const std::string& metric, const Interval& i) {
+        pooled_csv.push_back({slip, source, std::to_string(row.maps), metric, fmt::format("{:.6g}", i.mean),
+                              fmt::format("{:.6g}", i.lo), fmt::format("{:.6g}", i.hi)});
+      };
+      for (int tol = 0; tol < 2; ++tol) {
+        add(fmt::format("f1_r{}", tol), row.f1[tol]);
+        add(fmt::format("precision_r{}", tol), row.precision[tol]);
+        add(fmt::format("recall_r{}", tol), row.recall[tol]);
+        add(fmt::format("chance_f1_r{}", tol), row.chance_f1[tol]);
+        add(fmt::format("chance_precision_r{}", tol), row.chance_precision[tol]);
+        add(fmt::format("chance_recall_r{}", tol), row.chance_recall[tol]);
+      }
+      add("detected", row.detected);
+    }
+    pooled_table = fmt::format(
+        "pooled over the {} generated maps (mean [95% interval] over maps of the per-map mean "
+        "over runs; chance = as many random non-goal cells):\n{}",
+        generated.size(), format_table(rows));
+    if (!o.run.out.empty()) write_file_atomically(o.run.out + "/pooled.csv", format_csv(pooled_csv));
+  }
+
   if (o.run.format == "json") {
     io.out << nlohmann::json({{"config", doc["config"]}, {"metrics", doc["metrics"]}}).dump(1) << "\n";
   } else if (o.run.format == "csv") {
@@ -136,10 +202,11 @@ int run_compare(CompareOptions o, Streams& io) {
         "mean [95% interval] over runs at episode {}\n",
         sources.size(), config.maps.size(), config.slips.size(), config.runs, config.run.episodes, config.seed,
         o.run.schedule, last_checkpoint);
-    io.out << format_table(table);
+    if (generated.empty()) io.out << format_table(table);
+    io.out << pooled_table;
     if (!o.run.out.empty())
       io.out << fmt::format("wrote {}/results.json, results.csv, manifest.json and {} figures\n", o.run.out,
-                            config.maps.size() * config.slips.size());
+                            (config.maps.size() - generated.size()) * config.slips.size());
   }
   return 0;
 }
@@ -151,7 +218,10 @@ Command make_compare_command() {
           [](CLI::App& sub, Streams& io) -> std::function<int()> {
             auto o = std::make_shared<CompareOptions>();
             o->run.runs = 10;
-            sub.add_option("--envs", o->envs, "comma-separated built-in rooms, or all")->capture_default_str();
+            sub.add_option("--envs", o->envs,
+                           "comma-separated built-in rooms, or all, and/or generated maps: rooms-v1:seed=N, "
+                           "rooms-v1:seeds=A..B, rooms-v1:dev, rooms-v1:test (docs/held-out.md)")
+                ->capture_default_str();
             sub.add_option("--map", o->map_files, "also a map file (repeatable; use --envs none for files only)");
             sub.add_option("--sources", o->sources, "comma-separated sources, or all (see `subgoal list`)")
                 ->capture_default_str();
