@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "subgoal/baselines/betweenness.hpp"
+#include "subgoal/baselines/free_energy_contrast.hpp"
 #include "subgoal/baselines/free_energy_variants.hpp"
 #include "subgoal/baselines/l_cut.hpp"
 #include "subgoal/baselines/laplacian_options.hpp"
@@ -35,6 +36,13 @@ SourceFactory free_energy_variant(FreeEnergyVariant variant) {
   };
 }
 
+SourceFactory free_energy_contrast(ContrastStatistic statistic) {
+  return [statistic](const SourceContext& context, const ParamMap& params) -> std::unique_ptr<SubgoalSource> {
+    return std::make_unique<FreeEnergyContrastSource>(context,
+                                                      FreeEnergyContrastConfig::from_params(statistic, params));
+  };
+}
+
 }  // namespace
 
 void register_sources(SourceRegistry& registry) {
@@ -52,6 +60,8 @@ void register_sources(SourceRegistry& registry) {
   registry.add({"free-energy-rate", "free-energy model changes per visit, with a minimum-visit rule", free_energy_variant(FreeEnergyVariant::rate)});
   registry.add({"free-energy-entry", "free-energy model changes counted only on moves between states", free_energy_variant(FreeEnergyVariant::entry)});
   registry.add({"free-energy-entry-rate", "free-energy model changes per move into a state, with a minimum-visit rule", free_energy_variant(FreeEnergyVariant::entry_rate)});
+  registry.add({"free-energy-margin", "free-energy margin F_Agg - F_Main by which the main space wins, averaged per visit", free_energy_contrast(ContrastStatistic::margin)});
+  registry.add({"free-energy-aliasing", "divergence of aggregated states' own Thompson policies from the aggregated one, per visit", free_energy_contrast(ContrastStatistic::aliasing)});
   // clang-format on
 }
 
