@@ -161,8 +161,8 @@ int run_compare(CompareOptions o, Streams& io) {
   // Generated maps: the table pooled over maps with the count-matched chance level (docs/held-out.md).
   std::string pooled_table;
   if (!generated.empty()) {
-    std::vector<std::vector<std::string>> rows = {
-        {"p", "source", "maps", "F1@0", "chance", "F1@1", "chance", "P@1", "chance", "R@1", "chance", "subgoals"}};
+    std::vector<std::vector<std::string>> rows = {{"p", "source", "maps", "F1@0", "chance", "F1@1", "chance", "P@1",
+                                                   "chance", "R@1", "chance", "path-R@1", "subgoals"}};
     std::vector<std::vector<std::string>> pooled_csv = {{"slip", "source", "maps", "metric", "mean", "lo", "hi"}};
     for (const PooledRow& row : pool_over_maps(config, result)) {
       const std::string slip = slip_label(config.slips[row.slip_index]);
@@ -170,7 +170,8 @@ int run_compare(CompareOptions o, Streams& io) {
       rows.push_back({slip, source, std::to_string(row.maps), interval_text(row.f1[0]), interval_text(row.chance_f1[0]),
                       interval_text(row.f1[1]), interval_text(row.chance_f1[1]), interval_text(row.precision[1]),
                       interval_text(row.chance_precision[1]), interval_text(row.recall[1]),
-                      interval_text(row.chance_recall[1]), interval_text(row.detected, 1)});
+                      interval_text(row.chance_recall[1]), interval_text(row.path_recall[1]),
+                      interval_text(row.detected, 1)});
       auto add = [&](const std::string& metric, const Interval& i) {
         pooled_csv.push_back({slip, source, std::to_string(row.maps), metric, fmt::format("{:.6g}", i.mean),
                               fmt::format("{:.6g}", i.lo), fmt::format("{:.6g}", i.hi)});
@@ -179,6 +180,7 @@ int run_compare(CompareOptions o, Streams& io) {
         add(fmt::format("f1_r{}", tol), row.f1[tol]);
         add(fmt::format("precision_r{}", tol), row.precision[tol]);
         add(fmt::format("recall_r{}", tol), row.recall[tol]);
+        add(fmt::format("path_recall_r{}", tol), row.path_recall[tol]);
         add(fmt::format("chance_f1_r{}", tol), row.chance_f1[tol]);
         add(fmt::format("chance_precision_r{}", tol), row.chance_precision[tol]);
         add(fmt::format("chance_recall_r{}", tol), row.chance_recall[tol]);

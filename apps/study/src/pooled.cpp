@@ -41,7 +41,7 @@ std::vector<PooledRow> pool_over_maps(const SweepConfig& config, const SweepResu
   for (int p = 0; p < num_slips; ++p) {
     for (int k = 0; k < num_sources; ++k) {
       // Per map: the mean over runs of each metric; then intervals over maps.
-      enum { f1, precision, recall, chance_f1, chance_precision, chance_recall, detected, metrics };
+      enum { f1, precision, recall, path_recall, chance_f1, chance_precision, chance_recall, detected, metrics };
       std::vector<double> per_map[metrics][2];
       for (int m = 0; m < num_maps; ++m) {
         const GridMap& map = *config.maps[static_cast<std::size_t>(m)];
@@ -60,6 +60,7 @@ std::vector<PooledRow> pool_over_maps(const SweepConfig& config, const SweepResu
             sum[f1][tol] += s.f1;
             sum[precision][tol] += s.precision;
             sum[recall][tol] += s.recall;
+            sum[path_recall][tol] += s.path_recall;
             sum[chance_f1][tol] += chance.f1[tol];
             sum[chance_precision][tol] += chance.precision[tol];
             sum[chance_recall][tol] += chance.recall[tol];
@@ -77,6 +78,7 @@ std::vector<PooledRow> pool_over_maps(const SweepConfig& config, const SweepResu
         row.f1[tol] = mean_interval(per_map[f1][tol]);
         row.precision[tol] = mean_interval(per_map[precision][tol]);
         row.recall[tol] = mean_interval(per_map[recall][tol]);
+        row.path_recall[tol] = mean_interval(per_map[path_recall][tol]);
         row.chance_f1[tol] = mean_interval(per_map[chance_f1][tol]);
         row.chance_precision[tol] = mean_interval(per_map[chance_precision][tol]);
         row.chance_recall[tol] = mean_interval(per_map[chance_recall][tol]);

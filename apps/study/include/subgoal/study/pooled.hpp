@@ -22,6 +22,7 @@ struct PooledRow {
   Interval f1[2];  ///< tolerance 0 and 1
   Interval precision[2];
   Interval recall[2];
+  Interval path_recall[2];       ///< recall over the doorways on a shortest start-goal path
   Interval detected;             ///< subgoals per run
   Interval chance_f1[2];         ///< count-matched chance level of f1
   Interval chance_precision[2];  ///< ... of precision
