@@ -58,8 +58,11 @@ TEST_CASE("pooled sweep over generated maps: oracle at the ceiling, random near 
   const auto rows2 = pool_over_maps(config, two);
   REQUIRE(rows.size() == 2);
   CHECK(rows[0].maps == 6);
-  CHECK(rows[0].f1[1].mean == doctest::Approx(1.0));
-  CHECK(rows[0].recall[0].mean == doctest::Approx(1.0));
+  // The oracle reports every doorway, except where NMS merges two doorways that touch diagonally
+  // at a wall corner (rooms-v1 allows that), so it is at, or just below, the ceiling.
+  CHECK(rows[0].f1[1].mean > 0.95);
+  CHECK(rows[0].precision[1].mean == doctest::Approx(1.0));
+  CHECK(rows[0].recall[0].mean > 0.9);
   CHECK(rows[0].chance_f1[1].mean < 0.6);
   CHECK(rows[1].detected.mean == doctest::Approx(5.0));
   CHECK(rows[1].chance_f1[1].mean > 0.05);
