@@ -6,6 +6,7 @@
 #include <ostream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
 #include "cli/checkpoint.hpp"
@@ -20,7 +21,9 @@
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/room_generator.hpp"
 #include "subgoal/study/parallel.hpp"
+#include "subgoal/study/pooled.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -205,10 +208,37 @@ Leaderboard make_leaderboard(const SweepConfig& config, const std::vector<Metric
   return out;
 }
 
+// The comma-separated items of an --envs list, trimmed, empty ones dropped.
+std::vector<std::string> split_env_items(const std::string& text) {
+  std::vector<std::string> items;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    std::string item = text.substr(begin, end - begin);
+    item.erase(0, item.find_first_not_of(' '));
+    item.erase(item.find_last_not_of(' ') + 1);
+    if (!item.empty()) items.push_back(std::move(item));
+    begin = end + 1;
+  }
+  return items;
+}
+
 int run_compare(CompareOptions o, Streams& io) {
   std::vector<std::string> room_names;
   for (const auto& room : benchmark_rooms()) room_names.emplace_back(room.name);
   for (const auto& room : benchmark_rooms()) room_names.emplace_back(room.alias);
+  // Generated maps (rooms-v1:seed=N, :seeds=A..B, :dev, :test) are split off first; the rest of
+  // the list names built-in rooms as before.
+  std::vector<std::string> generated, builtin;
+  for (const auto& item : split_env_items(o.envs)) {
+    if (!is_generated_rooms_name(item)) {
+      builtin.push_back(item);
+      continue;
+    }
+    for (auto& name : expand_generated_rooms(item))
+      if (std::find(generated.begin(), generated.end(), name) == generated.end()) generated.push_back(std::move(name));
+  }
+  if (!generated.empty()) o.envs = builtin.empty() ? "none" : fmt::format("{}", fmt::join(builtin, ","));
   std::vector<std::shared_ptr<const GridMap>> maps;
   if (!o.envs.empty() && o.envs != "none") {
     std::vector<std::string> canonical;
@@ -221,6 +251,7 @@ int run_compare(CompareOptions o, Streams& io) {
       if (std::find(canonical.begin(), canonical.end(), std::string(room.name)) != canonical.end())
         maps.push_back(std::make_shared<const GridMap>(load_benchmark_room(room.name)));
   }
+  for (const auto& name : generated) maps.push_back(std::make_shared<const GridMap>(load_generated_rooms(name)));
   for (const auto& file : o.map_files) maps.push_back(load_map_file(file));
   check_map_names(maps);
   std::vector<std::string> all_names;
@@ -343,11 +374,48 @@ int run_compare(CompareOptions o, Streams& io) {
   for (const RunResult& run : result.runs) runs.push_back(run_json(config, run, o.save_history));
   doc["runs"] = std::move(runs);
 
+  // Generated maps: the table pooled over maps with the count-matched chance level (docs/held-out.md).
+  std::string pooled_table;
+  std::vector<std::vector<std::string>> pooled_csv;
+  if (!generated.empty()) {
+    std::vector<std::vector<std::string>> rows = {{"p", "source", "maps", "F1@0", "chance", "F1@1", "chance", "P@1",
+                                                   "chance", "R@1", "chance", "path-R@1", "subgoals"}};
+    pooled_csv = {{"slip", "source", "maps", "metric", "mean", "lo", "hi"}};
+    for (const PooledRow& row : pool_over_maps(config, result)) {
+      const std::string slip = slip_label(config.slips[row.slip_index]);
+      const std::string& source = config.sources[row.source_index];
+      rows.push_back({slip, source, std::to_string(row.maps), interval_text(row.f1[0]), interval_text(row.chance_f1[0]),
+                      interval_text(row.f1[1]), interval_text(row.chance_f1[1]), interval_text(row.precision[1]),
+                      interval_text(row.chance_precision[1]), interval_text(row.recall[1]),
+                      interval_text(row.chance_recall[1]), interval_text(row.path_recall[1]),
+                      interval_text(row.detected, 1)});
+      auto add = [&](const std::string& metric, const Interval& i) {
+        pooled_csv.push_back({slip, source, std::to_string(row.maps), metric, fmt::format("{:.6g}", i.mean),
+                              fmt::format("{:.6g}", i.lo), fmt::format("{:.6g}", i.hi)});
+      };
+      for (int tol = 0; tol < 2; ++tol) {
+        add(fmt::format("f1_r{}", tol), row.f1[tol]);
+        add(fmt::format("precision_r{}", tol), row.precision[tol]);
+        add(fmt::format("recall_r{}", tol), row.recall[tol]);
+        add(fmt::format("path_recall_r{}", tol), row.path_recall[tol]);
+        add(fmt::format("chance_f1_r{}", tol), row.chance_f1[tol]);
+        add(fmt::format("chance_precision_r{}", tol), row.chance_precision[tol]);
+        add(fmt::format("chance_recall_r{}", tol), row.chance_recall[tol]);
+      }
+      add("detected", row.detected);
+    }
+    pooled_table = fmt::format(
+        "pooled over the {} generated maps (mean [95% interval] over maps of the per-map mean "
+        "over runs; chance = as many random non-goal cells):\n{}",
+        generated.size(), format_table(rows));
+  }
+
   int code = 0;
   if (output) {
     // Results first, figures after: a figure that cannot be drawn loses nothing else.
     output->write("results.json", doc.dump(1) + "\n");
     output->write("results.csv", format_csv(csv));
+    if (!pooled_csv.empty()) output->write("pooled.csv", format_csv(pooled_csv));
     output->write("manifest.json",
                   make_manifest("compare", argv_without_resume(io.argv), sweep_to_json(config)).dump(1) + "\n");
     // A figure per room and slip (the paper's Figure 9): a panel per source with its scaled score
@@ -381,6 +449,7 @@ int run_compare(CompareOptions o, Streams& io) {
       report.tables.push_back(std::move(full));
     }
     for (std::size_t m = 0; m < config.maps.size(); ++m) {
+      if (is_generated_rooms_name(config.maps[m]->name())) continue;  // hundreds of maps: no figures
       for (std::size_t p = 0; p < config.slips.size(); ++p) {
         const RunResult& run = result.runs[(m * config.slips.size() + p) * static_cast<std::size_t>(config.runs)];
         std::vector<SubgoalList> subgoals;
@@ -423,18 +492,22 @@ int run_compare(CompareOptions o, Streams& io) {
         "at episode {}\n",
         sources.size(), config.maps.size(), config.slips.size(), config.runs, config.run.episodes, config.seed,
         o.run.schedule, last_checkpoint);
-    if (o.table == "full") {
-      io.out << "mean [95% interval] over runs: Student-t for means (clipped to the metric's range), Wilson for "
-                "hit@1\n";
-      io.out << format_table(table);
-    } else {
-      io.out << leaderboard.text;
-      io.out << "intervals: Student-t 95% for means over runs, Wilson 95% for hit@1; every room, slip, source\n"
-                "and metric with its interval: `--table full`, and results.csv with --out\n";
+    if (generated.empty()) {
+      if (o.table == "full") {
+        io.out << "mean [95% interval] over runs: Student-t for means (clipped to the metric's range), Wilson for "
+                  "hit@1\n";
+        io.out << format_table(table);
+      } else {
+        io.out << leaderboard.text;
+        io.out << "intervals: Student-t 95% for means over runs, Wilson 95% for hit@1; every room, slip, source\n"
+                  "and metric with its interval: `--table full`, and results.csv with --out\n";
+      }
     }
+    io.out << pooled_table;
     if (!o.run.out.empty())
-      io.out << fmt::format("wrote results.json, results.csv, manifest.json, report.html and {} figures to\n  {}\n",
-                            config.maps.size() * config.slips.size() - output->figure_failures().size(), o.run.out);
+      io.out << fmt::format(
+          "wrote results.json, results.csv, manifest.json, report.html and {} figures to\n  {}\n",
+          (config.maps.size() - generated.size()) * config.slips.size() - output->figure_failures().size(), o.run.out);
   }
   return code;
 }
@@ -446,7 +519,10 @@ Command make_compare_command() {
           [](CLI::App& sub, Streams& io) -> std::function<int()> {
             auto o = std::make_shared<CompareOptions>();
             o->run.runs = 10;
-            sub.add_option("--envs", o->envs, "comma-separated built-in rooms, or all")->capture_default_str();
+            sub.add_option("--envs", o->envs,
+                           "comma-separated built-in rooms, or all, and/or generated maps: rooms-v1:seed=N, "
+                           "rooms-v1:seeds=A..B, rooms-v1:dev, rooms-v1:test (docs/held-out.md)")
+                ->capture_default_str();
             sub.add_option("--map", o->map_files, "also a map file (repeatable; use --envs none for files only)");
             sub.add_option("--sources", o->sources, "comma-separated sources, or all (see `subgoal list`)")
                 ->capture_default_str();
