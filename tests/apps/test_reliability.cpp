@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -365,9 +366,8 @@ TEST_CASE("reliability: compare and train accept map files without a name given 
   fs::remove_all(out);
 }
 
-TEST_CASE("reliability: a figure that cannot be drawn loses no result (train with many tasks)") {
+TEST_CASE("reliability: train with 60 tasks lays its figure out in rows and loses no result") {
   const fs::path out = fresh_dir("reliability-wide");
-  // 60 transfer goals: the figure would be 60 panels wide, beyond the image limit.
   std::string goals;
   for (int r = 2; r <= 7; ++r)
     for (const int c : {1, 2, 3, 4, 5, 7, 8, 9, 10, 11}) goals += std::to_string(r) + "," + std::to_string(c) + ";";
@@ -375,13 +375,33 @@ TEST_CASE("reliability: a figure that cannot be drawn loses no result (train wit
                           "--window", "1", "--max-steps", "5", "--no-detection-task", "--transfer-goals", goals,
                           "--no-progress", "--out", out.string()});
   CAPTURE(r.err);
-  CHECK(r.code == 1);
-  CHECK(r.err.find("warning: figure 'curves-two-rooms-v1.png' not written") != std::string::npos);
+  CHECK(r.code == 0);
   CHECK(fs::exists(out / "results.json"));
   CHECK(fs::exists(out / "results.csv"));
   CHECK(fs::exists(out / "curves.csv"));
   CHECK(fs::exists(out / "manifest.json"));
+  CHECK(fs::exists(out / "curves-two-rooms-v1.png"));
   CHECK(r.out.find("task transfer-r7c11") != std::string::npos);  // the table is printed
+  fs::remove_all(out);
+}
+
+TEST_CASE("reliability: a figure that cannot be drawn is reported and the rest of the set is committed") {
+  const fs::path out = fresh_dir("reliability-figure-failure");
+  {
+    subgoal::cli::OutputSet set(out.string());
+    set.write("results.json", "{}\n");
+    set.write("manifest.json", "{}\n");
+    const subgoal::figures::Format formats[] = {subgoal::figures::Format::png};
+    CHECK_FALSE(set.write_figure(
+        "broken", []() -> subgoal::figures::Figure { throw subgoal::Error("too large to draw"); }, formats));
+    set.commit();
+    std::ostringstream err;
+    CHECK(subgoal::cli::report_figure_failures(set, err) == 1);
+    CHECK(err.str().find("figure 'broken' not written: too large to draw") != std::string::npos);
+  }
+  CHECK(fs::exists(out / "results.json"));
+  CHECK(fs::exists(out / "manifest.json"));
+  CHECK_FALSE(fs::exists(out / "broken.png"));
   fs::remove_all(out);
 }
 

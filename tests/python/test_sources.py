@@ -47,12 +47,12 @@ def test_differential_against_the_cli(log, cli, tmp_path):
     sources = ["free-energy", "visit-frequency", "betweenness"]
     live = json.loads(subprocess.run(
         [cli, "detect", "--env", "two-rooms", "--episodes", "12", "--seed", "4", "--source", ",".join(sources),
-         "--format", "json", "--no-progress"], check=True, capture_output=True, text=True).stdout)
+         "--format", "json", "--states", "json", "--no-progress"], check=True, capture_output=True, text=True).stdout)
     path = tmp_path / "log.csv"
     subgoal.save_transitions(str(path), **log)
     replayed = json.loads(subprocess.run(
         [cli, "detect", "--env", "two-rooms", "--transitions", str(path), "--seed", "4", "--source",
-         ",".join(sources), "--format", "json", "--no-progress"], check=True, capture_output=True, text=True).stdout)
+         ",".join(sources), "--format", "json", "--states", "json", "--no-progress"], check=True, capture_output=True, text=True).stdout)
     grid = subgoal.GridMap.builtin("two-rooms")
     for name in sources:
         py = subgoal.Source(name, "two-rooms", seed=4)
