@@ -14,6 +14,7 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -45,9 +46,18 @@ std::map<std::string, std::string> snapshot(const fs::path& dir) {
 }
 
 /// Entries beside `target` whose name starts with ".<target name>." (staging, resume folders).
+/// ".<name of target>" + suffix, built by appending (g++ 12 warns, falsely, about `"." + s + "x"`:
+/// -Wrestrict, GCC bug 105329).
+std::string dot_name(const fs::path& target, std::string_view suffix) {
+  std::string name = ".";
+  name += target.filename().string();
+  name += suffix;
+  return name;
+}
+
 std::vector<std::string> siblings(const fs::path& target) {
   std::vector<std::string> out;
-  const std::string prefix = "." + target.filename().string() + ".";
+  const std::string prefix = dot_name(target, ".");
   if (!fs::exists(target.parent_path())) return out;
   for (const auto& entry : fs::directory_iterator(target.parent_path()))
     if (entry.path().filename().string().rfind(prefix, 0) == 0) out.push_back(entry.path().filename().string());
@@ -299,7 +309,7 @@ TEST_CASE("reliability: a result set replaces the previous one as a whole, stale
   const fs::path out = fresh_dir("reliability-set");
   const fs::path parent = out.parent_path();
   // A staging folder of a dead process and one of a previous format (a per-file temporary).
-  fs::create_directories(parent / ("." + out.filename().string() + ".tmp-999999999"));
+  fs::create_directories(parent / dot_name(out, ".tmp-999999999"));
   const std::vector<std::string> base = {"detect", "--env",         "two-rooms", "--episodes",
                                          "2",      "--no-progress", "--out",     out.string()};
   auto two = base;
@@ -513,7 +523,7 @@ std::vector<std::string> sweep_args(const fs::path& out, int seed) {
 }
 
 std::size_t stored_units(const fs::path& out) {
-  const fs::path folder = out.parent_path() / ("." + out.filename().string() + ".resume");
+  const fs::path folder = out.parent_path() / dot_name(out, ".resume");
   std::size_t n = 0;
   if (!fs::exists(folder)) return 0;
   for (const auto& entry : fs::directory_iterator(folder))
