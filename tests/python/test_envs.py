@@ -76,3 +76,13 @@ def test_map_text_and_bad_input():
         env.step("up")
     with pytest.raises(TypeError):
         env.reset(3)  # seed is keyword-only, as in Gymnasium
+
+
+def test_generated_rooms_by_name_and_seed():
+    # The rooms-v1 family (docs/held-out.md) is addressed by name and seed like a built-in room.
+    a, b = subgoal.make("rooms-v1:seed=17"), subgoal.make("rooms-v1:seed=17")
+    assert a.grid_map.to_text() == b.grid_map.to_text()
+    assert a.grid_map.to_text() != subgoal.make("rooms-v1:seed=18").grid_map.to_text()
+    assert len(a.ground_truth()) >= 1
+    with pytest.raises(ValueError):
+        subgoal.make("rooms-v1:seed=x")
