@@ -28,6 +28,7 @@ endif()
 
 include(GNUInstallDirs)
 include(cmake/warnings.cmake)
+include(cmake/library.cmake)
 
 # Each folder is one layer and finds its own third-party packages; dependencies point one way:
 #   apps/ (study, figures, CLI, benchmarks) -> options/, baselines/ -> lib/ (core, continuous)

@@ -4,20 +4,12 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 
-add_library(subgoal_continuous STATIC
-  src/geometry.cpp
-  src/continuous_rooms.cpp
-  src/network.cpp
-  src/replay_buffer.cpp
-  src/dqn.cpp
-  src/model_changes.cpp
-)
-add_library(subgoal::continuous ALIAS subgoal_continuous)
-set_target_properties(subgoal_continuous PROPERTIES OUTPUT_NAME subgoal_continuous EXPORT_NAME continuous
-                      POSITION_INDEPENDENT_CODE ON)
-target_include_directories(subgoal_continuous PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(subgoal_continuous
+subgoal_add_library(continuous
+  SOURCES src/geometry.cpp
+    src/continuous_rooms.cpp
+    src/network.cpp
+    src/replay_buffer.cpp
+    src/dqn.cpp
+    src/model_changes.cpp
   PUBLIC subgoal::core Eigen3::Eigen
-  PRIVATE fmt::fmt $<BUILD_INTERFACE:subgoal_warnings>)
+  PRIVATE fmt::fmt)
