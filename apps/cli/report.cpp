@@ -2,35 +2,14 @@
 
 #include <fmt/format.h>
 
+#include "subgoal/figures/figure.hpp"
 #include "subgoal/io.hpp"
 
 namespace subgoal::cli {
 
 namespace {
 
-std::string escape(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
+std::string escape(const std::string& s) { return figures::xml_escape(s); }
 
 /// Replaces every occurrence of `from` with `to`.
 void replace_all(std::string& s, const std::string& from, const std::string& to) {

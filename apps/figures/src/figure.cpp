@@ -77,29 +77,6 @@ cairo_surface_t* image_surface(const Figure& f, double scale) {
   return cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 // Cairo names the top-level group of an SVG "surfaceN" with a process-wide counter; renumber such
 // ids by first appearance so that the bytes depend on the figure only.
 std::string renumber_surfaces(const std::string& svg) {
@@ -130,6 +107,29 @@ std::string renumber_surfaces(const std::string& svg) {
 }
 
 }  // namespace
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
 
 Rgb sequential_color(double t) {
   if (std::isnan(t)) return white;

@@ -66,6 +66,8 @@ inline constexpr double png_pixels_per_point = 2.0;
 /// else the process drew). PDF: a fixed creation date, for the same reason. Never throws for
 /// degenerate figures (a side below 1 pt is drawn as 1 pt).
 std::string render(const Figure& figure, Format format);
+/// `s` with &, <, > and " replaced by their XML entities (for SVG and HTML text and attributes).
+std::string xml_escape(const std::string& s);
 /// Writes `path_stem` + "." + extension for each format, atomically. Throws subgoal::Error naming
 /// the path on failure.
 void write_figure(const Figure& figure, const std::string& path_stem, std::span<const Format> formats);
