@@ -4,7 +4,7 @@
 # The same commands as run_all.sh (seed 1, run 0), restricted to the sources each image shows;
 # a run's experience does not depend on the other sources, so the panels are those of run_all.sh.
 set -e
-SUBGOAL=${SUBGOAL:-$PWD/build/apps/subgoal}; DEST=${DEST:-$PWD/docs/images/paper}; OUT=${OUT:-out/paper-figures}
+SUBGOAL=${SUBGOAL:-$PWD/build/apps/subgoal}; DEST=${DEST:-$PWD/docs/images/paper}; OUT=${OUT:-$PWD/out/paper-figures}
 mkdir -p "$DEST" "$OUT"
 for e in two-rooms three-rooms four-rooms transfer-rooms teleport-rooms hallway nine-rooms; do
   $SUBGOAL detect --env $e --source free-energy --slip 0.33 --episodes 50 --seed 1 --out $OUT/det5-$e > /dev/null

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Every number on docs/paper-results.md, from scratch, from the repository root:
-#   SUBGOAL=build/apps/subgoal OUT=$OUT sh docs/scripts/run_all.sh
+#   OUT=$PWD/out/paper sh docs/scripts/run_all.sh
 # SUBGOAL = the CLI (absolute path), OUT = scratch dir, A = the directory of analyze.py and tables.py
 # (default: this script's directory). SCALE=small runs every command with 2-3 runs and few episodes
 # (the test suite's smoke run: same commands and scripts, numbers not comparable to the page).
