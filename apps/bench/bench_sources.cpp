@@ -15,19 +15,34 @@
 //                               rebuilds, eigen-solves, max-flow, Otsu + NMS). A fixed number of
 //                               iterations (100; 20 on the 200 x 200 grid) keeps the untimed
 //                               replay from dominating the run time.
+//
+// Graph baselines at scale, on fully observed graphs (every move of the map observed once: the
+// worst case a source can meet on that map) of open grids and of multi-room grids with 10^4,
+// 10^5 and 10^6 states (built here by `multi_room_text`, a local helper):
+//   betweenness/<map>/exact | pivots:K:  exact Brandes (Boost.Graph) or the Brandes-Pich estimate
+//                               from K pivots on the compact graph (graph built untimed);
+//   betweenness_source/<map>/pivots:K:   a BetweennessSource's end_episode after the whole map was
+//                               observed: graph build + estimate + scores (Otsu + NMS stay out);
+//   spectral/<map>/<problem>:   the eigen-solves of l-cut (Fiedler vector of L_sym), eigenoptions
+//                               (4 canonical vectors of L_sym) and covering options (2 options, L).
 #include <benchmark/benchmark.h>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "subgoal/baselines/betweenness.hpp"
+#include "subgoal/baselines/laplacian_options.hpp"
 #include "subgoal/baselines/register.hpp"
+#include "subgoal/baselines/spectral.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/episode.hpp"
 #include "subgoal/grid_world.hpp"
 #include "subgoal/sarsa.hpp"
 #include "subgoal/source.hpp"
+#include "subgoal/transition_graph.hpp"
 
 namespace {
 
@@ -58,6 +73,131 @@ struct Recorder {
 };
 
 std::string open_grid_text(int rows, int cols) { return open_room_text(rows, cols); }
+
+// A grid of room_rows x room_cols square rooms of side `side`, one-cell walls, a one-cell doorway
+// in the middle of every wall between two adjacent rooms; start top-left, goal bottom-right.
+// Local helper until the core's named large maps land.
+std::string multi_room_text(int room_rows, int room_cols, int side) {
+  const int rows = room_rows * (side + 1) + 1;
+  const int cols = room_cols * (side + 1) + 1;
+  std::vector<std::string> grid(static_cast<std::size_t>(rows), std::string(static_cast<std::size_t>(cols), '#'));
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const bool wall_row = r % (side + 1) == 0;
+      const bool wall_col = c % (side + 1) == 0;
+      const int middle = side / 2 + 1;  // offset of a doorway inside its wall segment
+      const bool inner_r = r > 0 && r < rows - 1;
+      const bool inner_c = c > 0 && c < cols - 1;
+      char& cell = grid[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+      if (!wall_row && !wall_col)
+        cell = '.';
+      else if (wall_col && !wall_row && inner_c && r % (side + 1) == middle)
+        cell = 'D';
+      else if (wall_row && !wall_col && inner_r && c % (side + 1) == middle)
+        cell = 'D';
+    }
+  }
+  grid[1][1] = 'S';
+  grid[static_cast<std::size_t>(rows - 2)][static_cast<std::size_t>(cols - 2)] = 'G';
+  std::string text;
+  for (const auto& line : grid) text += line + "\n";
+  return text;
+}
+
+// Every move between adjacent free cells of `map`, observed once (undirected graph of the map).
+TransitionCounts all_moves(const GridMap& map) {
+  TransitionCounts counts(map.num_states());
+  const int dr[4] = {-1, 1, 0, 0};
+  const int dc[4] = {0, 0, -1, 1};
+  for (StateId s = 0; s < map.num_states(); ++s) {
+    counts.mark_visited(s);
+    const Cell c = map.cell(s);
+    for (int a = 0; a < 4; ++a) {
+      if (auto t = map.state_at({c.row + dr[a], c.col + dc[a]})) counts.add(s, *t);
+    }
+  }
+  return counts;
+}
+
+// A large map and its fully observed graph, built on first use (a filtered run builds only the
+// maps it times, so its peak memory is that map's).
+struct LargeMap {
+  std::string name;
+  std::function<std::string()> text;
+  int expected_states = 0;  // decides registration without building the map
+  std::shared_ptr<const GridMap> map;
+  CompactGraph graph;  // all moves, undirected
+  void build() {
+    if (map) return;
+    map = std::make_shared<const GridMap>(GridMap::parse(text(), "<" + name + ">"));
+    graph = compact_graph(all_moves(*map), GraphKind::undirected);
+  }
+};
+
+void graph_counters(benchmark::State& state, const CompactGraph& g) {
+  state.counters["vertices"] = g.num_vertices();
+  state.counters["arcs"] = g.num_arcs();
+}
+
+void bench_betweenness(benchmark::State& state, LargeMap* m, int pivots) {
+  m->build();
+  std::vector<int> chosen;
+  if (pivots > 0) {
+    Rng rng(7);
+    chosen = baselines::draw_pivots(m->graph.num_vertices(), pivots, rng);
+  }
+  for (auto _ : state) {
+    auto values = pivots > 0 ? baselines::pivot_betweenness(m->graph, chosen) : baselines::exact_betweenness(m->graph);
+    benchmark::DoNotOptimize(values.data());
+  }
+  graph_counters(state, m->graph);
+}
+
+void bench_betweenness_source(benchmark::State& state, LargeMap* m, int pivots) {
+  m->build();
+  baselines::BetweennessConfig config;
+  config.pivots = pivots;
+  baselines::BetweennessSource source(SourceContext{m->map, m->map->num_actions(), 1}, config);
+  const int n = m->map->num_states();
+  std::vector<double> table(static_cast<std::size_t>(n * m->map->num_actions()), 0.0);
+  const QTableView view{table.data(), n, m->map->num_actions(), 0.1};
+  const int dr[4] = {-1, 1, 0, 0};
+  const int dc[4] = {0, 0, -1, 1};
+  for (auto _ : state) {
+    state.PauseTiming();
+    source.reset();
+    source.begin_episode(m->map->start(), view);
+    for (StateId s = 0; s < n; ++s) {
+      const Cell c = m->map->cell(s);
+      for (int a = 0; a < 4; ++a) {
+        if (auto t = m->map->state_at({c.row + dr[a], c.col + dc[a]}))
+          source.observe({s, a, -1.0, *t, false, false}, view);
+      }
+    }
+    state.ResumeTiming();
+    source.end_episode();
+  }
+  graph_counters(state, m->graph);
+}
+
+enum class SpectralProblem { l_cut, eigenoptions, covering_options };
+
+void bench_spectral(benchmark::State& state, LargeMap* m, SpectralProblem problem) {
+  m->build();
+  for (auto _ : state) {
+    if (problem == SpectralProblem::l_cut) {
+      auto pairs = baselines::laplacian_eigenpairs(m->graph, 1, baselines::LaplacianKind::normalized);
+      benchmark::DoNotOptimize(pairs.values.data());
+    } else if (problem == SpectralProblem::eigenoptions) {
+      auto pairs = baselines::canonical_laplacian_eigenpairs(m->graph, 4, baselines::LaplacianKind::normalized);
+      benchmark::DoNotOptimize(pairs.values.data());
+    } else {
+      auto options = baselines::covering_options(m->graph, 2, baselines::LaplacianKind::unnormalized);
+      benchmark::DoNotOptimize(options.pairs.data());
+    }
+  }
+  graph_counters(state, m->graph);
+}
 
 struct Workload {
   std::string name;
@@ -157,6 +297,49 @@ int main(int argc, char** argv) {
                                    &registry, entry.name)
           ->Unit(benchmark::kMicrosecond)
           ->Iterations(w.map->num_states() > 10000 ? 20 : 100);
+    }
+  }
+  // Large fully observed maps: open and multi-room, 10^4 .. 10^6 states.
+  static std::vector<LargeMap> large;
+  for (int side : {100, 316, 1000}) {
+    const std::string size = std::to_string(side) + "x" + std::to_string(side);
+    large.push_back({"open-" + size, [side] { return open_grid_text(side, side); }, side * side, nullptr, {}});
+  }
+  // 10 x 10 rooms of side 9, 31, 99: 8.3k, 96k and 980k states.
+  for (int side : {9, 31, 99}) {
+    large.push_back({"rooms-10x10x" + std::to_string(side),
+                     [side] { return multi_room_text(10, 10, side); },
+                     100 * side * side + 180,
+                     nullptr,
+                     {}});
+  }
+  for (auto& m : large) {
+    const int n = m.expected_states;
+    if (n <= 20000) {
+      benchmark::RegisterBenchmark(("betweenness/" + m.name + "/exact").c_str(), bench_betweenness, &m, 0)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(1);
+    }
+    for (int k : {16, 64, 256}) {
+      benchmark::RegisterBenchmark(("betweenness/" + m.name + "/pivots:" + std::to_string(k)).c_str(),
+                                   bench_betweenness, &m, k)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(n > 200000 ? 1 : 3);
+    }
+    benchmark::RegisterBenchmark(("betweenness_source/" + m.name + "/pivots:64").c_str(), bench_betweenness_source, &m,
+                                 64)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(n > 200000 ? 1 : 3);
+    if (n <= 200000) {
+      const std::pair<const char*, SpectralProblem> problems[] = {
+          {"l-cut", SpectralProblem::l_cut},
+          {"eigenoptions", SpectralProblem::eigenoptions},
+          {"covering-options", SpectralProblem::covering_options}};
+      for (const auto& p : problems) {
+        benchmark::RegisterBenchmark(("spectral/" + m.name + "/" + p.first).c_str(), bench_spectral, &m, p.second)
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(1);
+      }
     }
   }
   benchmark::Initialize(&argc, argv);

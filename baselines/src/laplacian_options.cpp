@@ -90,6 +90,8 @@ void LaplacianOptionsSource::do_begin_episode(StateId start, const QTableView&) 
 void LaplacianOptionsSource::do_observe(const Transition& t, const QTableView&) { counts_.add(t.state, t.next_state); }
 
 void LaplacianOptionsSource::do_end_episode() {
+  ++episodes_;
+  if (episodes_ % static_cast<std::uint64_t>(config_.recompute_every) != 0) return;
   const std::pair<int, int> signature{counts_.num_visited(), counts_.num_arcs()};
   if (signature == computed_for_) return;  // same graph, same (deterministic) result
   computed_for_ = signature;
@@ -138,6 +140,7 @@ Detection LaplacianOptionsSource::do_detect() const {
 
 void LaplacianOptionsSource::do_reset() {
   counts_.clear();
+  episodes_ = 0;
   computed_for_ = {-1, -1};
   std::fill(scores_.begin(), scores_.end(), 0.0);
   extremes_.clear();

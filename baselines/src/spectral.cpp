@@ -12,6 +12,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include <fmt/format.h>
+
+#include "subgoal/error.hpp"
 #include "subgoal/random.hpp"
 
 namespace subgoal::baselines {
@@ -187,6 +190,23 @@ void canonicalise_cluster(Eigen::MatrixXd& vectors, Eigen::Index first, Eigen::I
   }
 }
 
+// Refuses graphs beyond the solver's documented limit (spectral.hpp) before allocating anything.
+void check_size(int n, EigenMethod method) {
+  if (method == EigenMethod::dense && n > dense_vertex_limit) {
+    throw Error(
+        fmt::format("laplacian eigen-solve: the graph has {} vertices, more than the dense solver's limit of {} "
+                    "(an n x n matrix of {:.1f} GB); use the sparse solver (EigenMethod::spectra)",
+                    n, dense_vertex_limit, 8.0 * n * static_cast<double>(n) / 1e9));
+  }
+  if (method != EigenMethod::dense && n > sparse_vertex_limit) {
+    throw Error(
+        fmt::format("laplacian eigen-solve: the observed graph has {} vertices, more than the sparse solver's "
+                    "limit of {} (subgoal::baselines::sparse_vertex_limit); use a smaller map or fewer "
+                    "episodes for the spectral sources",
+                    n, sparse_vertex_limit));
+  }
+}
+
 }  // namespace
 
 Eigen::VectorXd EigenPairs::generalized(int i, const Eigen::VectorXd& degrees) const {
@@ -212,10 +232,11 @@ EigenPairs laplacian_eigenpairs(const CompactGraph& graph, int count, LaplacianK
   if (graph.kind != GraphKind::undirected)
     throw std::invalid_argument("laplacian_eigenpairs: graph must be undirected");
   if (count < 1 || n < count + 1) throw std::invalid_argument("laplacian_eigenpairs: need at least count + 1 vertices");
-  const Problem problem = build_problem(graph, kind);
   if (method == EigenMethod::automatic) method = n <= dense_limit ? EigenMethod::dense : EigenMethod::spectra;
   // The iterative method needs a block of count + 1 vectors besides the trivial one.
   if (method == EigenMethod::iterative && n < count + 3) method = EigenMethod::dense;
+  check_size(n, method);
+  const Problem problem = build_problem(graph, kind);
   EigenPairs out;
   if (method == EigenMethod::dense) {
     out = solve_dense(problem, count);

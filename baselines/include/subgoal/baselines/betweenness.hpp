@@ -28,17 +28,23 @@ struct BetweennessConfig {
   /// `pivots`: 0 = exact (every vertex a source); K > 0 = the Brandes-Pich estimate from K
   /// pivots, redrawn every episode (K >= n observed states falls back to exact). Range [0, 1e6].
   int pivots = 0;
+  /// `recompute-every`: k = recompute the scores only at the end of episodes k, 2k, 3k, ... (1 =
+  /// every episode, today's behaviour); in between, the scores and subgoals of the last
+  /// recomputation stand (all 0 before the first). Range [1, 1e6].
+  int recompute_every = 1;
   PostprocessConfig postprocess{};
   /// The parameter table (param_table.hpp).
   template <class V>
   void visit(V& v) {
     v.boolean("directed", directed, "keep the direction of transitions (the goal has no out-arcs)");
     v.integer("pivots", pivots, ParamRange::closed(0, 1e6),
-              "0 = exact; K = Brandes-Pich estimate from K pivots, redrawn every episode");
+              "0 = exact; K = Brandes-Pich estimate from K pivots, redrawn at every recomputation");
+    v.integer("recompute-every", recompute_every, ParamRange::closed(1, 1e6),
+              "recompute the scores at the end of every k-th episode only (1 = every episode)");
     postprocess.visit(v);
   }
   void validate() const;
-  /// Reads `directed`, `pivots` and the post-processing keys; rejects unknown keys.
+  /// Reads `directed`, `pivots`, `recompute-every` and the post-processing keys; rejects unknown keys.
   static BetweennessConfig from_params(const ParamMap& params);
 };
 
@@ -55,10 +61,13 @@ std::vector<double> pivot_betweenness(const CompactGraph& graph, std::span<const
 std::vector<int> draw_pivots(int n, int k, Rng& rng);
 
 /// Scores = normalised betweenness of each state on the graph observed so far (0 for states
-/// never visited), recomputed at every `end_episode`; subgoals by the shared Otsu + NMS.
-/// Pivots of episode e come from `Rng(derive_seed(context.seed, e))`, e = episodes ended since
-/// construction or reset, so a run is reproducible and independent of earlier draws.
-/// Cost: O(out-degree) per step; per episode O(V E) exact or O(K E) sampled.
+/// never visited), recomputed at the end of every `recompute_every`-th episode; subgoals by the
+/// shared Otsu + NMS. Pivots drawn at the end of episode e come from
+/// `Rng(derive_seed(context.seed, e))`, e = episodes ended before this one since construction or
+/// reset, so a run is reproducible and independent of earlier draws.
+/// Cost: O(out-degree) per step; per recomputation O(V + E log d) for the graph plus O(V E)
+/// exact or O(K (V + E)) sampled; O(1) at the other episode ends. Memory of a sampled
+/// recomputation: the CSR graph plus 32 bytes a vertex (no O(V^2) structure).
 class BetweennessSource final : public SubgoalSource {
  public:
   explicit BetweennessSource(const SourceContext& context, BetweennessConfig config = {});

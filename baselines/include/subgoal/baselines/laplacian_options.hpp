@@ -26,6 +26,7 @@
 /// Cost per episode: `options` (resp. one) eigen-solves, dense O(n^3) for n <= dense_limit, else
 /// Spectra's shift-invert Lanczos (spectral.hpp); O(out-degree) per step.
 
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -50,6 +51,11 @@ struct LaplacianOptionsConfig {
   /// The eigen-solver (not a parameter key: the subgoals do not depend on it, see
   /// `canonical_laplacian_eigenpairs`; tests set it to compare the solvers).
   EigenMethod method = EigenMethod::automatic;
+  /// `recompute-every`: k = solve only at the end of episodes k, 2k, ... (1 = every episode whose
+  /// graph changed, today's behaviour); in between the last solve's scores and extremes stand
+  /// (none before the first). Range [1, 1e6]. Bounds the cost on large maps (seconds a solve at
+  /// 10^5 observed states, docs/performance-baselines.md).
+  int recompute_every = 1;
   PostprocessConfig postprocess{};
   /// The parameter table (param_table.hpp); the count's key depends on the family.
   template <class V>
@@ -64,6 +70,8 @@ struct LaplacianOptionsConfig {
     v.choice("laplacian", laplacian, kinds, "which Laplacian");
     v.choice("detect", detect, detect_rule_choices,
              "native: the extremes of the eigenvectors; postprocess: Otsu + NMS on the scores");
+    v.integer("recompute-every", recompute_every, ParamRange::closed(1, 1e6),
+              "solve at the end of every k-th episode only (1 = every episode)");
     postprocess.visit(v);
   }
   /// The defaults of `family`: covering options 2 options of L = D - A, eigenoptions 4 eigenvectors
@@ -106,6 +114,7 @@ class LaplacianOptionsSource final : public SubgoalSource {
   // The eigenvectors depend only on the unweighted observed graph, which stops changing once the
   // rooms are explored: (visited states, arcs) at the last computation, to skip identical work.
   std::pair<int, int> computed_for_{-1, -1};
+  std::uint64_t episodes_ = 0;  // episodes ended since construction or reset
 };
 
 }  // namespace subgoal::baselines

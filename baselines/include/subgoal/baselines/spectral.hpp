@@ -43,6 +43,16 @@ inline constexpr double eigenvector_tie_tolerance = 1e-6;
 /// solver (see docs/sources/README.md); the subspace iteration stays as the differential reference.
 inline constexpr int dense_limit = 24;
 
+/// The largest graph EigenMethod::dense accepts: its n x n matrix takes 8 n^2 bytes (128 MiB at
+/// 4096) and the solve O(n^3) time; beyond it the dense path would run out of memory (80 GB at
+/// 10^5 vertices), so it refuses with an error naming this limit.
+inline constexpr int dense_vertex_limit = 4096;
+/// The largest graph the sparse solvers (Spectra, subspace iteration) accept. Measured on fully
+/// observed open grids (docs/performance-baselines.md): about 2-6 s and a few hundred MB at 10^5
+/// vertices; the sparse factorisation's fill grows faster than n, so larger graphs are refused
+/// with an error naming this limit rather than risking an out-of-memory crash.
+inline constexpr int sparse_vertex_limit = 1000000;
+
 /// The `count` smallest non-trivial eigenpairs.
 struct EigenPairs {
   Eigen::VectorXd values;   ///< ascending, size count
@@ -64,6 +74,9 @@ struct EigenPairs {
 /// radius bound 2 max degree (resp. 2), at most 500 iterations. Start vectors come from a fixed
 /// generator, so results are deterministic. Cost per iteration O(nnz(LDL^T) (count + 4)); the
 /// factorisation (AMD ordering) is done once.
+///
+/// Graphs above `dense_vertex_limit` (method dense) or `sparse_vertex_limit` (the others) throw
+/// subgoal::Error naming the limit before any allocation of the solver.
 ///
 /// Eigenvector signs are normalised so that the entry of largest magnitude is positive (the
 /// lowest index among magnitudes within a relative 1e-9 of the largest). Iterative eigenvectors
