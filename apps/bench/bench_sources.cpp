@@ -24,7 +24,8 @@
 //   betweenness_source/<map>/pivots:K:   a BetweennessSource's end_episode after the whole map was
 //                               observed: graph build + estimate + scores (Otsu + NMS stay out);
 //   spectral/<map>/<problem>:   the eigen-solves of l-cut (Fiedler vector of L_sym), eigenoptions
-//                               (4 canonical vectors of L_sym) and covering options (2 options, L).
+//                               (4 canonical vectors of L_sym) and covering options (2 options, L),
+//                               on the maps within baselines::sparse_vertex_limit.
 #include <benchmark/benchmark.h>
 
 #include <functional>
@@ -330,12 +331,14 @@ int main(int argc, char** argv) {
                                  64)
         ->Unit(benchmark::kMillisecond)
         ->Iterations(n > 200000 ? 1 : 3);
-    if (n <= 200000) {
+    {
       const std::pair<const char*, SpectralProblem> problems[] = {
           {"l-cut", SpectralProblem::l_cut},
           {"eigenoptions", SpectralProblem::eigenoptions},
           {"covering-options", SpectralProblem::covering_options}};
       for (const auto& p : problems) {
+        // Up to the sparse solvers' limit (10^6 states: an error naming it).
+        if (n > baselines::sparse_vertex_limit) continue;
         benchmark::RegisterBenchmark(("spectral/" + m.name + "/" + p.first).c_str(), bench_spectral, &m, p.second)
             ->Unit(benchmark::kMillisecond)
             ->Iterations(1);

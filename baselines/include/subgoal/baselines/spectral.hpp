@@ -48,10 +48,11 @@ inline constexpr int dense_limit = 24;
 /// 10^5 vertices), so it refuses with an error naming this limit.
 inline constexpr int dense_vertex_limit = 4096;
 /// The largest graph the sparse solvers (Spectra, subspace iteration) accept. Measured on fully
-/// observed open grids (docs/performance-baselines.md): about 2-6 s and a few hundred MB at 10^5
-/// vertices; the sparse factorisation's fill grows faster than n, so larger graphs are refused
-/// with an error naming this limit rather than risking an out-of-memory crash.
-inline constexpr int sparse_vertex_limit = 1000000;
+/// observed open and multi-room grids (docs/sources/eigenoptions.md): 2-6 s CPU a solve at 10^5
+/// vertices; at 10^6 one Fiedler solve had not finished after 190 s of CPU and held 1.85 GB
+/// (Spectra's sparse LU fill grows faster than n). Larger graphs are refused with an error naming
+/// this limit rather than running for many minutes or out of memory.
+inline constexpr int sparse_vertex_limit = 250000;
 
 /// The `count` smallest non-trivial eigenpairs.
 struct EigenPairs {
