@@ -19,6 +19,28 @@ target_link_libraries(subgoal_cli
   PRIVATE CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json subgoal_warnings)
 target_compile_definitions(subgoal_cli PRIVATE SUBGOAL_VERSION="${PROJECT_VERSION}")
 
+# MPI (docs/mpi.md): under `mpirun`, compare, detect and train split their runs across ranks.
+# AUTO uses MPI when found (Debian: libopenmpi-dev, openmpi-bin), ON requires it, OFF never.
+set(SUBGOAL_WITH_MPI AUTO CACHE STRING "Split compare/detect/train runs across MPI ranks: AUTO, ON or OFF")
+set_property(CACHE SUBGOAL_WITH_MPI PROPERTY STRINGS AUTO ON OFF)
+set(SUBGOAL_MPI_ENABLED OFF CACHE INTERNAL "Whether the CLI is built with MPI")
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API only (the C++ bindings are deprecated)
+if(SUBGOAL_WITH_MPI STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS CXX)
+elseif(SUBGOAL_WITH_MPI STREQUAL "AUTO")
+  find_package(MPI COMPONENTS CXX)
+elseif(NOT SUBGOAL_WITH_MPI STREQUAL "OFF")
+  message(FATAL_ERROR "SUBGOAL_WITH_MPI is '${SUBGOAL_WITH_MPI}' (allowed: AUTO, ON, OFF)")
+endif()
+if(NOT SUBGOAL_WITH_MPI STREQUAL "OFF" AND MPI_CXX_FOUND)
+  target_link_libraries(subgoal_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(subgoal_cli PRIVATE SUBGOAL_WITH_MPI)
+  set(SUBGOAL_MPI_ENABLED ON CACHE INTERNAL "Whether the CLI is built with MPI")
+  message(STATUS "subgoal: MPI sweeps enabled (${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "subgoal: MPI sweeps disabled (SUBGOAL_WITH_MPI=${SUBGOAL_WITH_MPI}, MPI found: ${MPI_CXX_FOUND})")
+endif()
+
 add_executable(subgoal main.cpp)
 target_link_libraries(subgoal PRIVATE subgoal_cli subgoal_warnings)
 if(SUBGOAL_INSTALL)

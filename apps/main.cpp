@@ -5,8 +5,25 @@
 #include <iostream>
 
 #include "cli/command.hpp"
+#include "cli/mpi.hpp"
+
+namespace {
+/// Discards everything: what ranks other than 0 print under mpirun (rank 0 prints; docs/mpi.md).
+class NullBuffer : public std::streambuf {
+ protected:
+  int overflow(int c) override { return traits_type::not_eof(c); }
+  std::streamsize xsputn(const char*, std::streamsize n) override { return n; }
+};
+}  // namespace
 
 int main(int argc, char** argv) {
+  // Under an MPI launcher `compare`, `detect` and `train` split their runs across the ranks.
+  const subgoal::cli::mpi::Session mpi_session(argc, argv);
+  if (!subgoal::cli::mpi::is_root()) {
+    NullBuffer discard;
+    std::ostream null_out(&discard), null_err(&discard);
+    return subgoal::cli::run(argc, argv, null_out, null_err);
+  }
   const int code = subgoal::cli::run(argc, argv, std::cout, std::cerr);
   // Results printed to a full disk or a closed pipe must not exit 0: flush now and check.
   if (!std::cout) return 1;  // already reported by run()

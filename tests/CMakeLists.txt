@@ -62,4 +62,9 @@ if(SUBGOAL_BUILD_APPS AND TARGET test_apps)
   # The reliability tests also run the real binary (stdout to /dev/full, kill -9 of a sweep).
   target_compile_definitions(test_apps PRIVATE SUBGOAL_CLI_BINARY="$<TARGET_FILE:subgoal>")
   add_dependencies(test_apps subgoal)
+  # With MPI in the build, tests/apps/test_mpi.cpp also runs `mpirun -np 2` (doctest suite and
+  # CTest label "mpi"; absent when MPI is not built).
+  if(SUBGOAL_MPI_ENABLED)
+    target_compile_definitions(test_apps PRIVATE SUBGOAL_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
 endif()

@@ -7,6 +7,7 @@
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
+#include "cli/mpi.hpp"
 #include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 
@@ -83,20 +84,31 @@ int run(int argc, const char* const* argv, std::ostream& out, std::ostream& err)
     err << "error: " << escape_for_message(e.what()) << "\n";
     return 2;
   }
+  // Under mpirun only the commands that split their runs may run: the others would all write the same files.
+  for (const auto& [sub, fn] : actions)
+    if (sub->parsed() && mpi::distributed() && !mpi::is_distributed_command(sub->get_name())) {
+      err << "error: `subgoal " << sub->get_name()
+          << "` does not split its work across MPI ranks (compare, detect and train do): run it without mpirun\n";
+      return 2;
+    }
+  // A failure goes through mpi::settle_failure, which lets the other ranks of a distributed run
+  // know (nobody waits forever) and prints the error of the first failed rank; one process: it prints.
   try {
     for (const auto& [sub, fn] : actions)
-      if (sub->parsed()) return checked_output(fn(), out, err);
+      if (sub->parsed()) {
+        if (mpi::is_distributed_command(sub->get_name())) mpi::begin_command();
+        return checked_output(fn(), out, err);
+      }
     err << "error: no subcommand given (see --help)\n";
     return 2;
+  } catch (const mpi::PeerFailure& e) {
+    return mpi::settle_failure(e.code(), e.what(), err);
   } catch (const ConfigError& e) {
-    err << "error: " << escape_for_message(e.what()) << "\n";
-    return 2;
+    return mpi::settle_failure(2, escape_for_message(e.what()), err);
   } catch (const ParseError& e) {
-    err << "error: " << escape_for_message(e.what()) << "\n";
-    return 2;
+    return mpi::settle_failure(2, escape_for_message(e.what()), err);
   } catch (const std::exception& e) {
-    err << "error: " << escape_for_message(e.what()) << "\n";
-    return 1;
+    return mpi::settle_failure(1, escape_for_message(e.what()), err);
   }
 }
 

@@ -13,6 +13,7 @@
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
+#include "cli/mpi.hpp"
 #include "cli/output_set.hpp"
 #include "cli/report.hpp"
 #include "cli/result_json.hpp"
@@ -208,6 +209,30 @@ Leaderboard make_leaderboard(const SweepConfig& config, const std::vector<Metric
   return out;
 }
 
+/// Every run of the sweep not stored in `checkpoints`, on this process's threads; each stored as
+/// soon as it completes, so `--resume` after a kill redoes none of them.
+void compute_missing_runs(const SweepConfig& config, std::optional<Checkpoints>& checkpoints,
+                          std::vector<RunResult>& completed, ProgressBar& bar) {
+  const std::size_t total = completed.size();
+  std::vector<std::size_t> missing;
+  for (std::size_t t = 0; t < total; ++t) {
+    const auto stored = checkpoints ? checkpoints->load(t) : std::nullopt;
+    if (stored)
+      completed[t] = run_result_from_json(*stored);
+    else
+      missing.push_back(t);
+  }
+  study::ProgressReporter reporter(static_cast<long long>(total),
+                                   [&](long long done, long long all) { bar.update(done, all); });
+  reporter.add(static_cast<long long>(total - missing.size()));
+  study::for_each_run(missing.size(), config.threads, [&](std::size_t i) {
+    const std::size_t t = missing[i];
+    completed[t] = run_sweep_task(config, all_sources(), t);
+    if (checkpoints) checkpoints->save(t, run_result_to_json(completed[t]));
+    reporter.add(1);
+  });
+}
+
 int run_compare(CompareOptions o, Streams& io) {
   std::vector<std::shared_ptr<const GridMap>> maps = load_env_list(o.envs);
   // The generated maps (pooled table, figure count); the list holds only built-in and generated maps.
@@ -243,9 +268,13 @@ int run_compare(CompareOptions o, Streams& io) {
   if (o.resume && o.run.out.empty())
     throw ConfigError("resume", "--resume needs --out DIR (the checkpoints live beside it)");
   // The output folder is checked (and its staging folder made) before any work.
+  if (o.resume && mpi::distributed())
+    throw ConfigError("resume",
+                      "--resume does not combine with mpirun (each rank would need the checkpoints of "
+                      "the others); rerun it without mpirun, or rerun the whole sweep");
   std::optional<OutputSet> output;
   std::optional<Checkpoints> checkpoints;
-  if (!o.run.out.empty()) {
+  if (!o.run.out.empty() && mpi::is_root()) {  // only rank 0 writes (docs/mpi.md)
     output.emplace(o.run.out);
     checkpoints.emplace(
         o.run.out,
@@ -253,30 +282,24 @@ int run_compare(CompareOptions o, Streams& io) {
         o.resume);
   }
 
+  try {
+    mpi::all_ready();  // every rank checked its input: the work starts
+  } catch (const mpi::PeerFailure&) {
+    if (checkpoints) checkpoints->remove();  // made for nothing: another rank refused the input
+    throw;
+  }
+
   ProgressBar bar(io.err, "compare", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
-  // Every run is stored as soon as it completes, so `--resume` after a kill redoes none of them.
   const std::size_t total = sweep_task_count(config);
   std::vector<RunResult> completed(total);
-  std::vector<std::size_t> missing;
-  for (std::size_t t = 0; t < total; ++t) {
-    const auto stored = checkpoints ? checkpoints->load(t) : std::nullopt;
-    if (stored)
-      completed[t] = run_result_from_json(*stored);
-    else
-      missing.push_back(t);
+  if (mpi::distributed()) {
+    // Under mpirun: this rank's share of the runs, then every run on rank 0 (docs/mpi.md).
+    if (!mpi::distributed_sweep(config, completed, bar)) return 0;
+  } else {
+    compute_missing_runs(config, checkpoints, completed, bar);
   }
-  study::ProgressReporter reporter(static_cast<long long>(total),
-                                   [&](long long done, long long all) { bar.update(done, all); });
-  reporter.add(static_cast<long long>(total - missing.size()));
-  study::for_each_run(missing.size(), config.threads, [&](std::size_t i) {
-    const std::size_t t = missing[i];
-    completed[t] = run_sweep_task(config, all_sources(), t);
-    if (checkpoints) checkpoints->save(t, run_result_to_json(completed[t]));
-    reporter.add(1);
-  });
   const SweepResult result = score_sweep(config, std::move(completed));
   bar.finish();
-
   // The table: one row per (room, slip, source) at the last checkpoint.
   const int last_checkpoint = config.checkpoints.empty() ? config.run.episodes : config.checkpoints.back();
   std::vector<std::vector<std::string>> table = {{"env", "p", "source"}};

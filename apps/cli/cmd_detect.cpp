@@ -9,6 +9,7 @@
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
+#include "cli/mpi.hpp"
 #include "cli/npy.hpp"
 #include "cli/output_set.hpp"
 #include "cli/result_json.hpp"
@@ -50,10 +51,21 @@ int run_detect(const DetectOptions& o, Streams& io) {
   check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed);
   std::optional<OutputSet> output;  // the output folder is checked before any work
   const std::vector<figures::Format> figure_formats = figures::parse_formats(o.run.figure_format);
-  if (!o.run.out.empty()) output.emplace(o.run.out);
+  if (!o.transitions.empty() && mpi::distributed())
+    throw ConfigError("transitions", "--transitions replays one log in one process: run it without mpirun");
+  if (mpi::distributed()) config.validate();  // run_sweep's own check, before the ranks start work
+  if (!o.run.out.empty() && mpi::is_root()) output.emplace(o.run.out);  // only rank 0 writes (docs/mpi.md)
+  mpi::all_ready();                                                     // every rank checked its input: the work starts
 
   SweepResult result;
-  if (!o.transitions.empty()) {
+  if (mpi::distributed()) {
+    // Under mpirun: this rank's share of the runs, then every run on rank 0 (docs/mpi.md).
+    ProgressBar bar(io.err, "detect", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
+    std::vector<RunResult> completed(sweep_task_count(config));
+    if (!mpi::distributed_sweep(config, completed, bar)) return 0;
+    result = score_sweep(config, std::move(completed));
+    bar.finish();
+  } else if (!o.transitions.empty()) {
     // Logged experience (docs/transitions-format.md) instead of the built-in agent: the sources
     // see a SARSA learner with this run's settings replayed on the log.
     if (config.runs != 1) throw ConfigError("runs", "--transitions replays one log: --runs must be 1");

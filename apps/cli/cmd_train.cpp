@@ -15,6 +15,7 @@
 #include "cli/cmd_options.hpp"
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
+#include "cli/mpi.hpp"
 #include "cli/output_set.hpp"
 #include "cli/report.hpp"
 #include "cli/result_json.hpp"
@@ -246,9 +247,13 @@ int run_train(const TrainOptions& o, Streams& io) {
   }
   if (o.resume && o.out.empty())
     throw ConfigError("resume", "--resume needs --out DIR (the checkpoints live beside it)");
+  if (o.resume && mpi::distributed())
+    throw ConfigError("resume",
+                      "--resume does not combine with mpirun (each rank would need the checkpoints of "
+                      "the others); rerun it without mpirun, or rerun the whole comparison");
   std::optional<OutputSet> output;  // the output folder is checked before any work
   std::optional<Checkpoints> checkpoints;
-  if (!o.out.empty()) {
+  if (!o.out.empty() && mpi::is_root()) {  // only rank 0 writes (docs/mpi.md)
     output.emplace(o.out);
     nlohmann::json fingerprint = {
         {"command", "train"}, {"argv", argv_without_resume(o.argv)}, {"version", library_version()}};
@@ -256,11 +261,46 @@ int run_train(const TrainOptions& o, Streams& io) {
     checkpoints.emplace(o.out, fingerprint, o.resume);
   }
 
+  try {
+    mpi::all_ready();  // every rank checked its input: the work starts
+  } catch (const mpi::PeerFailure&) {
+    if (checkpoints) checkpoints->remove();  // made for nothing: another rank refused the input
+    throw;
+  }
+
   ProgressBar bar(io.err, "train", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
   long long offset = 0;
   std::vector<DownstreamResult> results;
+  if (mpi::distributed()) {
+    // Under mpirun: this rank's block of the runs of every environment, joined on rank 0 (docs/mpi.md).
+    const auto [first, last] = mpi::owned_block(static_cast<std::size_t>(config.runs));
+    const long long share = total / config.runs * static_cast<long long>(last - first);  // total is linear in runs
+    std::vector<std::pair<std::size_t, nlohmann::json>> units;
+    for (std::size_t m = 0; m < maps.size() && last > first; ++m) {
+      DownstreamConfig map_config = config;
+      map_config.transfer_goals = map_goals[m];
+      long long seen = 0;
+      const DownstreamResult block =
+          run_downstream(*maps[m], all_sources(), mpi::run_block(map_config, first, last - first),
+                         [&bar, &seen, offset, share](long long done, long long) {
+                           seen = done;
+                           bar.update(offset + done, share);
+                         });
+      offset += seen;
+      units.emplace_back(m, downstream_result_to_json(block));
+    }
+    const std::vector<std::pair<std::size_t, nlohmann::json>> all = mpi::gather_units(units);
+    if (!mpi::is_root()) return 0;
+    std::vector<std::vector<DownstreamResult>> blocks(maps.size());  // per map, in rank (= run) order
+    for (const auto& unit : all) blocks.at(unit.first).push_back(downstream_result_from_json(unit.second));
+    for (std::size_t m = 0; m < maps.size(); ++m) {
+      DownstreamConfig map_config = config;
+      map_config.transfer_goals = map_goals[m];
+      results.push_back(mpi::merge_run_blocks(std::move(blocks[m]), map_config));
+    }
+  }
   // Each environment's comparison is stored as soon as it completes (`--resume` redoes none).
-  for (std::size_t m = 0; m < maps.size(); ++m) {
+  for (std::size_t m = 0; m < maps.size() && !mpi::distributed(); ++m) {
     if (const auto stored = checkpoints ? checkpoints->load(m) : std::nullopt) {
       results.push_back(downstream_result_from_json(*stored));
       continue;

@@ -191,6 +191,35 @@ struct Job {
 
 }  // namespace
 
+void summarize_runs(DownstreamResult& result, const DownstreamConfig& config) {
+  // Every episode takes at least one step.
+  const int window = config.near_optimal_window;
+  const Range at_least_one_step{1.0, std::numeric_limits<double>::infinity()};
+  for (ConfigurationResult& r : result.results) {
+    const double optimal = result.tasks[r.task].optimal_steps;
+    const std::size_t runs = r.steps.size();
+    std::vector<double> column(runs);
+    r.curve.clear();
+    r.curve.reserve(static_cast<std::size_t>(config.episodes));
+    for (int e = 0; e < config.episodes; ++e) {
+      for (std::size_t run = 0; run < runs; ++run) column[run] = r.steps[run][static_cast<std::size_t>(e)];
+      r.curve.push_back(mean_interval(column, at_least_one_step));
+    }
+    std::vector<double> area, reach, final_steps;
+    r.runs_near_optimal = 0;
+    for (const std::vector<double>& curve : r.steps) {
+      area.push_back(area_under_curve(curve));
+      const auto e = episodes_to_near_optimal(curve, optimal, config.near_optimal_tolerance, window);
+      reach.push_back(e ? static_cast<double>(*e) : std::numeric_limits<double>::quiet_NaN());
+      r.runs_near_optimal += e ? 1 : 0;
+      final_steps.push_back(area_under_curve(std::span<const double>(curve).last(static_cast<std::size_t>(window))));
+    }
+    r.area = mean_interval(area, at_least_one_step);
+    r.episodes_to_near_optimal = mean_interval(reach, Range{1.0, static_cast<double>(config.episodes)});
+    r.final_steps = mean_interval(final_steps, at_least_one_step);
+  }
+}
+
 DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& registry, const DownstreamConfig& config,
                                 const DownstreamProgress& progress) {
   config.validate();
@@ -306,30 +335,8 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
     }
   });
 
-  // Phase 3: summaries over runs. Every episode takes at least one step.
-  const int window = config.near_optimal_window;
-  const Range at_least_one_step{1.0, std::numeric_limits<double>::infinity()};
-  for (ConfigurationResult& r : result.results) {
-    const double optimal = result.tasks[r.task].optimal_steps;
-    std::vector<double> column(static_cast<std::size_t>(runs));
-    r.curve.reserve(static_cast<std::size_t>(config.episodes));
-    for (int e = 0; e < config.episodes; ++e) {
-      for (int run = 0; run < runs; ++run)
-        column[static_cast<std::size_t>(run)] = r.steps[static_cast<std::size_t>(run)][static_cast<std::size_t>(e)];
-      r.curve.push_back(mean_interval(column, at_least_one_step));
-    }
-    std::vector<double> area, reach, final_steps;
-    for (const std::vector<double>& curve : r.steps) {
-      area.push_back(area_under_curve(curve));
-      const auto e = episodes_to_near_optimal(curve, optimal, config.near_optimal_tolerance, window);
-      reach.push_back(e ? static_cast<double>(*e) : std::numeric_limits<double>::quiet_NaN());
-      r.runs_near_optimal += e ? 1 : 0;
-      final_steps.push_back(area_under_curve(std::span<const double>(curve).last(static_cast<std::size_t>(window))));
-    }
-    r.area = mean_interval(area, at_least_one_step);
-    r.episodes_to_near_optimal = mean_interval(reach, Range{1.0, static_cast<double>(config.episodes)});
-    r.final_steps = mean_interval(final_steps, at_least_one_step);
-  }
+  // Phase 3: summaries over runs.
+  summarize_runs(result, config);
   return result;
 }
 

@@ -138,6 +138,12 @@ using DownstreamProgress = ProgressCallback;
 DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& registry, const DownstreamConfig& config,
                                 const DownstreamProgress& progress = {});
 
+/// The summaries over runs of every configuration of `result` (learning curve, area under the
+/// curve, episodes to near-optimal, final steps), recomputed from the per-run `steps`; the last
+/// phase of `run_downstream`, public so that results of run blocks computed apart (`subgoal train`
+/// under MPI, docs/mpi.md) can be joined and summarised exactly as one call would.
+void summarize_runs(DownstreamResult& result, const DownstreamConfig& config);
+
 /// The smallest expected number of steps from the start to the goal over all policies
 /// (stochastic shortest path: value iteration on `outcomes` with unit step cost, to 1e-10), from
 /// the map's start, or the mean over `corner_starts()` for StartMode::random_corner.
