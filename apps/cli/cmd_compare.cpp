@@ -283,7 +283,10 @@ int run_compare(CompareOptions o, Streams& io) {
   }
 
   try {
-    mpi::all_ready();  // every rank checked its input: the work starts
+    // Every rank checked its input and runs the same sweep: the work starts.
+    mpi::all_ready([&] {
+      return nlohmann::json({{"config", sweep_to_json(config)}, {"version", library_version()}}).dump();
+    });
   } catch (const mpi::PeerFailure&) {
     if (checkpoints) checkpoints->remove();  // made for nothing: another rank refused the input
     throw;

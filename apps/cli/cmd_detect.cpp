@@ -54,8 +54,11 @@ int run_detect(const DetectOptions& o, Streams& io) {
   if (!o.transitions.empty() && mpi::distributed())
     throw ConfigError("transitions", "--transitions replays one log in one process: run it without mpirun");
   if (mpi::distributed()) config.validate();  // run_sweep's own check, before the ranks start work
-  if (!o.run.out.empty() && mpi::is_root()) output.emplace(o.run.out);  // only rank 0 writes (docs/mpi.md)
-  mpi::all_ready();                                                     // every rank checked its input: the work starts
+  // Only rank 0 writes (docs/mpi.md); then every rank has checked its input and the work starts.
+  if (!o.run.out.empty() && mpi::is_root()) output.emplace(o.run.out);
+  mpi::all_ready([&] {
+    return nlohmann::json({{"config", sweep_to_json(config)}, {"version", library_version()}}).dump();
+  });
 
   SweepResult result;
   if (mpi::distributed()) {

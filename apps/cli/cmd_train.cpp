@@ -262,7 +262,12 @@ int run_train(const TrainOptions& o, Streams& io) {
   }
 
   try {
-    mpi::all_ready();  // every rank checked its input: the work starts
+    // Every rank checked its input and runs the same comparison: the work starts.
+    mpi::all_ready([&] {
+      nlohmann::json configuration = {{"argv", argv_without_resume(o.argv)}, {"version", library_version()}};
+      for (const auto& map : maps) configuration["maps"].push_back(map->to_text());
+      return configuration.dump();
+    });
   } catch (const mpi::PeerFailure&) {
     if (checkpoints) checkpoints->remove();  // made for nothing: another rank refused the input
     throw;

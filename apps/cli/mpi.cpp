@@ -1,10 +1,12 @@
 #include "cli/mpi.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cstdint>
 #include <cstdlib>
 #include <ostream>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -51,7 +53,24 @@ struct Status {
 
 std::vector<std::uint8_t> to_bytes(const std::string& text) { return {text.begin(), text.end()}; }
 
+/// 64-bit FNV-1a: the same on every machine (std::hash is not specified).
+[[maybe_unused]] std::uint64_t fnv1a(std::string_view text) {
+  std::uint64_t hash = 14695981039346656037ull;
+  for (const char c : text) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return hash;
+}
+
 #ifdef SUBGOAL_WITH_MPI
+/// Waits until every rank got here, sleeping: Open MPI's blocking collectives poll and would keep a
+/// core busy on a rank that finished its share early, a core the ranks still working need.
+void wait_for_all_ranks() {
+  MPI_Request request = MPI_REQUEST_NULL;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  int done = 0;
+  while (MPI_Test(&request, &done, MPI_STATUS_IGNORE) == MPI_SUCCESS && done == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+}
+
 /// Gathers a byte string from every rank on rank 0 (MPI_Gatherv). Rank 0 gets them in rank order.
 std::vector<std::vector<std::uint8_t>> gather_bytes(const std::vector<std::uint8_t>& mine) {
   const State& s = state();
@@ -95,12 +114,24 @@ std::vector<std::vector<std::uint8_t>> gather_bytes(const std::vector<std::uint8
   return out;
 }
 
-/// Every rank's status (MPI_Allgather of the codes), and the messages of failed ranks on rank 0.
-/// Returns the status of the lowest failed rank (with its rank in the message), or code 0.
-Status agree(const Status& mine) {
+/// Every rank's status (MPI_Allgather of the codes, with each rank's configuration hash), and the
+/// messages of failed ranks on rank 0. Returns the status of the lowest failed rank (with its rank
+/// in the message), or code 0. When no rank failed but a rank's configuration hash differs from
+/// rank 0's, every rank gets code 2: its runs would not belong to rank 0's result set.
+Status agree(const Status& mine, std::uint64_t configuration = 0) {
   const State& s = state();
-  std::vector<int> codes(static_cast<std::size_t>(s.size));
-  MPI_Allgather(&mine.code, 1, MPI_INT, codes.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  std::vector<std::uint64_t> all(2 * static_cast<std::size_t>(s.size));
+  const std::uint64_t own[2] = {static_cast<std::uint64_t>(mine.code), configuration};
+  MPI_Allgather(own, 2, MPI_UINT64_T, all.data(), 2, MPI_UINT64_T, MPI_COMM_WORLD);
+  std::vector<int> codes;
+  for (int r = 0; r < s.size; ++r) codes.push_back(static_cast<int>(all[2 * static_cast<std::size_t>(r)]));
+  if (std::all_of(codes.begin(), codes.end(), [](int c) { return c == 0; }))
+    for (int r = 1; r < s.size; ++r)
+      if (all[2 * static_cast<std::size_t>(r) + 1] != all[1])
+        return {2, s.rank != 0 ? std::string()
+                               : fmt::format("rank {} runs another configuration than rank 0 (other arguments, map "
+                                             "files or subgoal version): every rank must run the same command",
+                                             r)};
   const auto failed = std::find_if(codes.begin(), codes.end(), [](int c) { return c != 0; });
   if (failed == codes.end()) return {};
   const int first = static_cast<int>(failed - codes.begin());
@@ -138,7 +169,9 @@ std::vector<std::pair<std::size_t, nlohmann::json>> gather_step(
   State& s = state();
   s.stage = Stage::done;
 #ifdef SUBGOAL_WITH_MPI
-  const std::vector<std::vector<std::uint8_t>> shares = gather_bytes(encode_share(status, units));
+  const std::vector<std::uint8_t> own_share = encode_share(status, units);
+  wait_for_all_ranks();
+  const std::vector<std::vector<std::uint8_t>> shares = gather_bytes(own_share);
   if (s.rank != 0) return {};
   std::vector<std::pair<std::size_t, nlohmann::json>> out;
   for (int r = 0; r < s.size; ++r) {
@@ -185,7 +218,9 @@ Session::Session([[maybe_unused]] int& argc, [[maybe_unused]] char**& argv) {
 
 Session::~Session() {
 #ifdef SUBGOAL_WITH_MPI
-  if (state().initialised) MPI_Finalize();
+  if (!state().initialised) return;
+  wait_for_all_ranks();  // the other ranks sleep while rank 0 writes the result set
+  MPI_Finalize();
 #endif
 }
 
@@ -200,12 +235,14 @@ void begin_command() {
   if (distributed()) state().stage = Stage::before_ready;
 }
 
-void all_ready() {
+void all_ready([[maybe_unused]] const std::function<std::string()>& configuration) {
   State& s = state();
   if (s.stage != Stage::before_ready) return;
-  s.stage = Stage::before_gather;
 #ifdef SUBGOAL_WITH_MPI
-  const Status status = agree({});
+  // Before the stage moves on: should this throw, the rank still joins the agreement with its error.
+  const std::uint64_t hash = fnv1a(configuration());
+  s.stage = Stage::before_gather;
+  const Status status = agree({}, hash);
   if (status.code != 0) {
     s.stage = Stage::done;
     throw PeerFailure(status.code, status.message);

@@ -18,8 +18,10 @@
 /// 0 prints the error of the first rank that failed.
 
 #include <cstddef>
+#include <functional>
 #include <iosfwd>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -80,9 +82,10 @@ class PeerFailure : public std::exception {
 void begin_command();
 
 /// The first collective step: every rank has checked its input and prepared its output. Returns
-/// when every rank got here; throws PeerFailure when another rank failed first. A no-op with one
-/// rank.
-void all_ready();
+/// when every rank got here; throws PeerFailure when another rank failed first, or (code 2) when
+/// a rank's `configuration()` (the command's resolved configuration as text: arguments, map texts,
+/// version; called only with several ranks) differs from rank 0's. A no-op with one rank.
+void all_ready(const std::function<std::string()>& configuration);
 
 /// The indices in [0, count) this rank computes: i with i % size() == rank() (interleaved, so that
 /// ranks share expensive and cheap units alike; the result does not depend on the split).

@@ -174,7 +174,7 @@ TEST_CASE("mpi: mpirun -np 2 train writes the single-process result set byte for
                   "--detection-episodes 4 --threads 1 --no-progress");
 }
 
-TEST_CASE("mpi: bad input ends every rank with exit code 2, nothing written, nobody waiting" *
+TEST_CASE("mpi: the same bad input on every rank ends every rank with exit code 2, nobody waiting" *
           doctest::test_suite("mpi")) {
   const fs::path root = unique_folder("errors");
   // The same bad input on every rank: rank 0 reports it once.
@@ -185,6 +185,12 @@ TEST_CASE("mpi: bad input ends every rank with exit code 2, nothing written, nob
   CHECK(read_all(root / "err.txt").find("does not split its work across MPI ranks") != std::string::npos);
   // --resume needs every rank's checkpoints: refused.
   CHECK(run_in(root, mpirun + binary + " compare --envs four-rooms --runs 2 --episodes 3 --resume --out out") == 2);
+  fs::remove_all(root);
+}
+
+TEST_CASE("mpi: input that only one rank refuses ends every rank with exit code 2, nobody waiting" *
+          doctest::test_suite("mpi")) {
+  const fs::path root = unique_folder("rank-errors");
   // Input that only rank 1 refuses (its own argument list, MPMD syntax): rank 0 must not wait for
   // it; rank 0 prints rank 1's error and leaves no output or checkpoint folder behind.
   const std::string args =
@@ -194,6 +200,12 @@ TEST_CASE("mpi: bad input ends every rank with exit code 2, nothing written, nob
   CHECK(read_all(root / "err.txt").find("error: rank 1: map: 'missing-map.txt'") != std::string::npos);
   CHECK_FALSE(fs::exists(root / "out"));
   CHECK_FALSE(fs::exists(root / ".out.resume"));
+  // Valid input everywhere, but rank 1 would run other runs (other slip levels): refused, or
+  // rank 0 would write a result set mixing two configurations.
+  CHECK(run_in(root, std::string(SUBGOAL_MPIEXEC) + " -np 1 " + binary + args + " : -np 1 " + binary + args +
+                         " --slips 0") == 2);
+  CHECK(read_all(root / "err.txt").find("error: rank 1 runs another configuration than rank 0") != std::string::npos);
+  CHECK_FALSE(fs::exists(root / "out"));
   fs::remove_all(root);
 }
 #endif
