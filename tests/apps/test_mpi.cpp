@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 
 }  // namespace
 
-TEST_CASE("mpi: the blocks of block_of partition the runs contiguously, sizes differing by at most one") {
+TEST_CASE("mpi: the blocks of block_of partition the runs contiguously and differ in size by at most one") {
   for (std::size_t count : {1u, 2u, 5u, 7u, 100u})
     for (int ranks : {1, 2, 3, 8}) {
       CAPTURE(count);
@@ -174,7 +174,7 @@ TEST_CASE("mpi: mpirun -np 2 train writes the single-process result set byte for
                   "--detection-episodes 4 --threads 1 --no-progress");
 }
 
-TEST_CASE("mpi: the same bad input on every rank ends every rank with exit code 2, nobody waiting" *
+TEST_CASE("mpi: the same bad input on every rank ends every rank with exit code 2 and nobody waits" *
           doctest::test_suite("mpi")) {
   const fs::path root = unique_folder("errors");
   // The same bad input on every rank: rank 0 reports it once.
@@ -188,7 +188,7 @@ TEST_CASE("mpi: the same bad input on every rank ends every rank with exit code 
   fs::remove_all(root);
 }
 
-TEST_CASE("mpi: input that only one rank refuses ends every rank with exit code 2, nobody waiting" *
+TEST_CASE("mpi: input that only one rank refuses ends every rank with exit code 2 and nobody waits" *
           doctest::test_suite("mpi")) {
   const fs::path root = unique_folder("rank-errors");
   // Input that only rank 1 refuses (its own argument list, MPMD syntax): rank 0 must not wait for
