@@ -51,7 +51,7 @@ struct Status {
   std::string message;
 };
 
-std::vector<std::uint8_t> to_bytes(const std::string& text) { return {text.begin(), text.end()}; }
+[[maybe_unused]] std::vector<std::uint8_t> to_bytes(const std::string& text) { return {text.begin(), text.end()}; }
 
 /// 64-bit FNV-1a: the same on every machine (std::hash is not specified).
 [[maybe_unused]] std::uint64_t fnv1a(std::string_view text) {
@@ -149,8 +149,8 @@ Status agree(const Status& mine, std::uint64_t configuration = 0) {
 
 /// The second step's wire format: one byte status (0 ok, else the exit code), then either the
 /// CBOR array of [index, unit] pairs or the error message.
-std::vector<std::uint8_t> encode_share(const Status& status,
-                                       const std::vector<std::pair<std::size_t, nlohmann::json>>& units) {
+[[maybe_unused]] std::vector<std::uint8_t> encode_share(
+    const Status& status, const std::vector<std::pair<std::size_t, nlohmann::json>>& units) {
   std::vector<std::uint8_t> bytes{static_cast<std::uint8_t>(status.code)};
   if (status.code != 0) {
     bytes.insert(bytes.end(), status.message.begin(), status.message.end());
