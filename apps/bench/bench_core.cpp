@@ -107,6 +107,31 @@ void BM_OtsuAndNms(benchmark::State& state) {
 }
 BENCHMARK(BM_OtsuAndNms)->Arg(0)->Arg(1);
 
+void BM_FreeEnergyKernel(benchmark::State& state) {
+  // BM_FreeEnergyShortRuns (the `compare` workload: fresh 50-episode runs) with the kernel chosen
+  // by the second argument (0: exact, the default; 1: fast, kernel=fast), so that the two kernels
+  // are measured side by side in one run (docs/performance.md, "The fast kernel").
+  auto map = std::make_shared<const GridMap>(load_benchmark_room(room_name(static_cast<int>(state.range(0)))));
+  GridWorld env(map);
+  FreeEnergyConfig config;
+  config.kernel = state.range(1) == 0 ? FreeEnergyKernel::exact : FreeEnergyKernel::fast;
+  long long steps = 0;
+  std::uint64_t seed = 1;
+  bool fast = false;
+  for (auto _ : state) {
+    Sarsa learner(env.num_states(), env.num_actions());
+    FreeEnergySource source(SourceContext{map, env.num_actions(), 1}, config);
+    fast = source.kernel() == FreeEnergyKernel::fast;
+    FreeEnergySteps observer{&source};
+    Rng rng(seed++);
+    for (int episode = 0; episode < 50; ++episode)
+      steps += run_episode(env, learner, rng, map->episode_cap(), observer).steps;
+  }
+  state.SetItemsProcessed(steps);
+  state.SetLabel(map->name() + (fast ? " fast" : " exact"));
+}
+BENCHMARK(BM_FreeEnergyKernel)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1});
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -24,6 +24,7 @@ subgoal_add_library(core
     src/source.cpp
     src/thompson.cpp
     src/free_energy.cpp
+    src/free_energy_fast.cpp
     src/experiment.cpp
     src/logged_experience.cpp
   PRIVATE fmt::fmt $<BUILD_INTERFACE:Boost::headers>)

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "subgoal/error.hpp"
+#include "subgoal/free_energy_fast.hpp"
 #include "subgoal/state_graph.hpp"
 #include "subgoal/thompson.hpp"
 
@@ -254,6 +255,8 @@ FreeEnergySource::FreeEnergySource(const SourceContext& context, FreeEnergyConfi
   config_.validate();
   if (num_actions_ < 1 || num_actions_ > max_actions)
     throw ConfigError("num-actions", fmt::format("{} is outside [1, {}]", num_actions_, max_actions));
+  // The fast kernel puts four actions in four AVX2 lanes; elsewhere `fast` runs the exact kernel.
+  fast_ = config_.kernel == FreeEnergyKernel::fast && num_actions_ == 4 && fast_kernel_available();
   if (!has_map()) {
     // No coordinates: phi(s) = the states at hop distance < L in the state graph (docs/python.md).
     Neighbourhoods phi = hop_neighbourhoods(*context.graph, hops_below(config_.aggregation_radius));
@@ -333,7 +336,10 @@ const SpaceEvaluation& FreeEnergySource::main_evaluation(StateId s, double epsil
   SpaceEvaluation& cached = main_cache_[static_cast<std::size_t>(slot)];
   double& cached_epsilon = main_cache_epsilon_[static_cast<std::size_t>(slot)];
   if (!(cached_epsilon == epsilon)) {  // NaN marks a stale policy part; the widths are current
-    space_policy(nullptr, epsilon, config_, cached);
+    if (fast_)
+      detail::space_policy_fast(nullptr, epsilon, config_, cached);
+    else
+      space_policy(nullptr, epsilon, config_, cached);
     cached_epsilon = epsilon;
   }
   return cached;
@@ -350,6 +356,7 @@ void FreeEnergySource::aggregation_evaluation(StateId s, const SpaceEvaluation& 
     begin = many.data();
   }
   for (std::size_t k = 0; k < phi.size(); ++k) begin[k] = stats_row(phi[k]);
+  if (fast_) return detail::aggregation_space_fast({begin, phi.size()}, main, epsilon, config_, out);
   std::array<ActionStats, max_actions> agg;
   aggregate_stats({begin, phi.size()}, num_actions_, {agg.data(), static_cast<std::size_t>(num_actions_)});
   evaluate_space({agg.data(), static_cast<std::size_t>(num_actions_)}, &main, epsilon, config_, out);

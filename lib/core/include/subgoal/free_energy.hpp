@@ -10,6 +10,15 @@
 
 namespace subgoal {
 
+/// Which implementation evaluates the two spaces at each step (docs/performance.md, "The fast kernel").
+enum class FreeEnergyKernel : unsigned char {
+  exact,  ///< the default: portable scalar code, bit-for-bit reproducible (the golden replay)
+  fast,   ///< AVX2 + FMA, four actions in four lanes, vector ln/exp; equal to `exact` within a stated bound
+};
+/// The names of the `kernel` parameter.
+inline constexpr std::array<ParamChoice<FreeEnergyKernel>, 2> free_energy_kernel_choices{
+    {{"exact", FreeEnergyKernel::exact}, {"fast", FreeEnergyKernel::fast}}};
+
 /// Detector parameters (defaults: the paper's alpha and beta; nu and L as docs/specification.md chooses).
 struct FreeEnergyConfig {
   double alpha = 4.0;             ///< eq. 6-7 inverse temperature of the KL to pi_B, > 0
@@ -17,6 +26,9 @@ struct FreeEnergyConfig {
   double nu = 0.05;               ///< eq. 11 confidence level, in (0, 3)
   double aggregation_radius = 2;  ///< L: phi(s) = free cells at Euclidean distance < L (a state graph: hops < L), > 0
   double tie_tolerance = 1e-9;    ///< eq. 29: Main wins when F_Main <= F_Agg + tolerance, >= 0
+  /// The step's implementation; `fast` falls back to `exact` where the CPU lacks AVX2/FMA or the
+  /// environment does not have four actions (FreeEnergySource::kernel() says which one runs).
+  FreeEnergyKernel kernel = FreeEnergyKernel::exact;
   PostprocessConfig postprocess{};
   /// The parameter table (param_table.hpp); the post-processing keys follow under their own names.
   template <class V>
@@ -32,6 +44,9 @@ struct FreeEnergyConfig {
            "eq. 28");
     v.real("tie-tolerance", tie_tolerance, ParamRange::closed(0, 1), "Main wins when F_Main <= F_Agg + tolerance",
            "eq. 29");
+    v.choice("kernel", kernel, free_energy_kernel_choices,
+             "exact: bit-for-bit reproducible; fast: AVX2 vectorised (four actions, falls back to exact without AVX2), "
+             "free energies within 1e-9 of exact");
     postprocess.visit(v);
   }
   /// Checks the table's ranges; throws ConfigError naming the key and the range.
@@ -102,6 +117,9 @@ class FreeEnergySource final : public SubgoalSource {
   FreeEnergySource(const SourceContext& context, FreeEnergyConfig config = {});
 
   const FreeEnergyConfig& config() const noexcept { return config_; }
+  /// The kernel that evaluates the spaces: `config().kernel`, except `exact` when `fast` was asked
+  /// for but the CPU has no AVX2/FMA or the environment has not four actions.
+  FreeEnergyKernel kernel() const noexcept { return fast_ ? FreeEnergyKernel::fast : FreeEnergyKernel::exact; }
   /// The statistics of (s, a) in the main space. The `num_actions` entries of one state are
   /// contiguous (`&stats(s, 0)` is a row); a state never touched reads all zeros.
   const ActionStats& stats(StateId s, ActionId a) const noexcept { return stats_row(s)[a]; }
@@ -148,6 +166,7 @@ class FreeEnergySource final : public SubgoalSource {
 
   FreeEnergyConfig config_;
   int num_actions_;
+  bool fast_ = false;                       // the fast kernel evaluates both spaces (free_energy_fast.cpp)
   std::vector<StateId> neighbour_ids_;      // CSR of phi(s)
   std::vector<int> neighbour_offsets_;      // num_states + 1
   std::vector<double> model_changes_;       // MC(s)

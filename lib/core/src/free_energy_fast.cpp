@@ -1,0 +1,395 @@
+// The fast kernel of the free-energy step (kernel=fast): the equations of free_energy.cpp with the
+// four actions of the grid worlds in the four double lanes of AVX2. Every function that uses AVX2
+// carries a target attribute instead of the file being compiled with -mavx2: inline functions and
+// templates from headers instantiated here are then compiled for the baseline ISA, so the linker can
+// never pick an AVX2 copy of them for code that runs on a CPU without AVX2. The dispatch
+// (fast_kernel_available) asks the CPU at run time.
+#include "subgoal/free_energy_fast.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "subgoal/thompson.hpp"
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define SUBGOAL_HAS_FAST_KERNEL 1
+#include <immintrin.h>
+#else
+#define SUBGOAL_HAS_FAST_KERNEL 0
+#endif
+
+namespace subgoal {
+
+static_assert(sizeof(ActionStats) == 4 * sizeof(double), "one ActionStats is one 4-lane vector {n, S1, S2, Q}");
+
+#if SUBGOAL_HAS_FAST_KERNEL
+
+namespace {
+
+#define SUBGOAL_AVX2 __attribute__((target("avx2,fma")))
+
+/// ln(3 / nu) of eq. 12 and pi_B's values and logs for (epsilon, 4 actions), kept per thread for
+/// the last (nu, epsilon) as in free_energy.cpp.
+struct Constants {
+  double nu = std::numeric_limits<double>::quiet_NaN();
+  double epsilon = std::numeric_limits<double>::quiet_NaN();
+  double log_term = 0.0;
+  double base = 0.0, log_base = 0.0;     // eps / 4 and its log
+  double greedy[5] = {}, log_greedy[5];  // [g]: eps / 4 + (1 - eps) / g and its log
+};
+
+const Constants& constants(double nu, double epsilon) noexcept {
+  thread_local Constants c;
+  if (!(c.nu == nu)) {
+    c.nu = nu;
+    c.log_term = std::log(3.0 / nu);
+  }
+  if (!(c.epsilon == epsilon)) {
+    c.epsilon = epsilon;
+    c.base = epsilon / 4.0;
+    c.log_base = std::log(c.base);
+    for (int g = 1; g <= 4; ++g) {
+      c.greedy[g] = c.base + (1.0 - epsilon) / g;
+      c.log_greedy[g] = std::log(c.greedy[g]);
+    }
+  }
+  return c;
+}
+
+SUBGOAL_AVX2 inline __m256d splat(double x) { return _mm256_set1_pd(x); }
+
+/// The largest lane, in every lane.
+SUBGOAL_AVX2 inline __m256d lanes_max(__m256d v) {
+  const __m256d pairs = _mm256_max_pd(v, _mm256_permute_pd(v, 0b0101));
+  return _mm256_max_pd(pairs, _mm256_permute2f128_pd(pairs, pairs, 0x01));
+}
+
+/// The sum of the lanes, (v0 + v1) + (v2 + v3), in every lane.
+SUBGOAL_AVX2 inline __m256d lanes_sum(__m256d v) {
+  const __m256d pairs = _mm256_add_pd(v, _mm256_permute_pd(v, 0b0101));
+  return _mm256_add_pd(pairs, _mm256_permute2f128_pd(pairs, pairs, 0x01));
+}
+
+/// Lane a: the product of the other three lanes (no division).
+SUBGOAL_AVX2 inline __m256d product_of_others(__m256d v) {
+  const __m256d partner = _mm256_permute_pd(v, 0b0101);                  // v1 v0 v3 v2
+  const __m256d pair = _mm256_mul_pd(v, partner);                        // v0v1 v0v1 v2v3 v2v3
+  return _mm256_mul_pd(partner, _mm256_permute2f128_pd(pair, pair, 1));  // v1(v2v3) v0(v2v3) v3(v0v1) v2(v0v1)
+}
+
+// ln 2 split so that n * ln2_hi is exact for |n| < 2^11 (fdlibm's constants).
+constexpr double ln2_hi = 6.93147180369123816490e-01;
+constexpr double ln2_lo = 1.90821492927058770002e-10;
+
+/// exp: x = n ln 2 + r with |r| <= ln 2 / 2, exp(r) by its Taylor polynomial of degree 13
+/// (truncation below 1e-17 relative), times 2^(n-1) * 2 (so that n = 1024 still builds a normal
+/// power of two). Below -708 the result is flushed to 0, above 709.78 it is inf, NaN stays NaN.
+SUBGOAL_AVX2 __m256d exp4(__m256d x) {
+  const __m256d low = splat(-708.0), high = splat(709.782712893384);
+  const __m256d xc = _mm256_min_pd(_mm256_max_pd(x, low), high);
+  const __m256d n = _mm256_round_pd(_mm256_mul_pd(xc, splat(1.4426950408889634)), _MM_FROUND_TO_NEAREST_INT);
+  __m256d r = _mm256_fnmadd_pd(n, splat(ln2_hi), xc);
+  r = _mm256_fnmadd_pd(n, splat(ln2_lo), r);
+  // 1/k! for k = 13 down to 0 (Horner).
+  constexpr double inv_factorial[14] = {1.0 / 6227020800.0,
+                                        1.0 / 479001600.0,
+                                        1.0 / 39916800.0,
+                                        1.0 / 3628800.0,
+                                        1.0 / 362880.0,
+                                        1.0 / 40320.0,
+                                        1.0 / 5040.0,
+                                        1.0 / 720.0,
+                                        1.0 / 120.0,
+                                        1.0 / 24.0,
+                                        1.0 / 6.0,
+                                        0.5,
+                                        1.0,
+                                        1.0};
+  __m256d p = splat(inv_factorial[0]);
+  for (int k = 1; k < 14; ++k) p = _mm256_fmadd_pd(p, r, splat(inv_factorial[k]));
+  const __m128i n32 = _mm256_cvtpd_epi32(n);
+  const __m256i biased = _mm256_add_epi64(_mm256_cvtepi32_epi64(n32), _mm256_set1_epi64x(1022));
+  const __m256d scale = _mm256_castsi256_pd(_mm256_slli_epi64(biased, 52));  // 2^(n-1)
+  __m256d result = _mm256_mul_pd(_mm256_mul_pd(p, scale), splat(2.0));
+  result = _mm256_blendv_pd(result, _mm256_setzero_pd(), _mm256_cmp_pd(x, low, _CMP_LT_OQ));
+  result = _mm256_blendv_pd(result, splat(std::numeric_limits<double>::infinity()), _mm256_cmp_pd(x, high, _CMP_GT_OQ));
+  return _mm256_blendv_pd(result, x, _mm256_cmp_pd(x, x, _CMP_UNORD_Q));  // NaN in, NaN out
+}
+
+/// ln: x = 2^e m with m in (sqrt(1/2), sqrt(2)], ln m = 2 atanh(s) with s = (m - 1) / (m + 1),
+/// |s| <= 0.1716, by its series to s^23 (truncation below 1e-19 relative); subnormal x are scaled by
+/// 2^52 first. ln 0 = -inf, ln x = NaN for x < 0 or NaN, ln inf = inf.
+SUBGOAL_AVX2 __m256d log4(__m256d x) {
+  const __m256d tiny = _mm256_cmp_pd(x, splat(std::numeric_limits<double>::min()), _CMP_LT_OQ);
+  const __m256d xs = _mm256_blendv_pd(x, _mm256_mul_pd(x, splat(4503599627370496.0)), tiny);  // * 2^52
+  const __m256i bits = _mm256_castpd_si256(xs);
+  // The biased exponent as a double: (2^52 + E) - (2^52 + 1023), by the magic-number trick.
+  const __m256i exponent_bits = _mm256_or_si256(_mm256_srli_epi64(bits, 52), _mm256_set1_epi64x(0x4330000000000000));
+  __m256d e = _mm256_sub_pd(_mm256_castsi256_pd(exponent_bits), splat(4503599627370496.0 + 1023.0));
+  e = _mm256_sub_pd(e, _mm256_and_pd(tiny, splat(52.0)));
+  __m256d m = _mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi64x(0x000FFFFFFFFFFFFF)),
+                                                  _mm256_set1_epi64x(0x3FF0000000000000)));  // [1, 2)
+  const __m256d big = _mm256_cmp_pd(m, splat(1.4142135623730951), _CMP_GT_OQ);
+  m = _mm256_blendv_pd(m, _mm256_mul_pd(m, splat(0.5)), big);
+  e = _mm256_add_pd(e, _mm256_and_pd(big, splat(1.0)));
+  const __m256d f = _mm256_sub_pd(m, splat(1.0));
+  const __m256d s = _mm256_div_pd(f, _mm256_add_pd(f, splat(2.0)));
+  const __m256d z = _mm256_mul_pd(s, s);
+  // 1/(2k+1) for k = 11 down to 1: ln m = 2s + 2s z (1/3 + z/5 + ... + z^10/23).
+  __m256d p = splat(1.0 / 23.0);
+  for (int k = 10; k >= 1; --k) p = _mm256_fmadd_pd(p, z, splat(1.0 / (2 * k + 1)));
+  const __m256d two_s = _mm256_add_pd(s, s);
+  const __m256d log_m = _mm256_fmadd_pd(_mm256_mul_pd(two_s, z), p, two_s);
+  __m256d result = _mm256_fmadd_pd(e, splat(ln2_hi), _mm256_fmadd_pd(e, splat(ln2_lo), log_m));
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  result = _mm256_blendv_pd(result, splat(-inf), _mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_EQ_OQ));
+  result = _mm256_blendv_pd(result, splat(inf), _mm256_cmp_pd(x, splat(inf), _CMP_EQ_OQ));
+  const __m256d invalid = _mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_NGE_UQ);  // x < 0 or NaN
+  return _mm256_blendv_pd(result, splat(std::numeric_limits<double>::quiet_NaN()), invalid);
+}
+
+/// eq. 10 for four continuous intervals (lo < hi in every lane): the piecewise integration of
+/// thompson.cpp with the actions in lanes. The pieces run from max_k lo_k over the sorted upper
+/// ends; on each, the integrand f_i prod_{j != i} F_j has degree <= 3, which the 2-point
+/// Gauss-Legendre rule integrates exactly. Zero-width pieces are skipped; one contender gives 1.
+/// Then the clamp at thompson_floor and the renormalisation of docs/specification.md.
+SUBGOAL_AVX2 __m256d thompson4(__m256d lo, __m256d hi) {
+  const __m256d floor_all = lanes_max(lo);
+  const __m256d contender = _mm256_cmp_pd(hi, floor_all, _CMP_GT_OQ);
+  __m256d p;
+  if (__builtin_popcount(static_cast<unsigned>(_mm256_movemask_pd(contender))) == 1) {
+    p = _mm256_and_pd(contender, splat(1.0));
+  } else {
+    const __m256d inv_width = _mm256_div_pd(splat(1.0), _mm256_sub_pd(hi, lo));
+    alignas(32) double upper[4];
+    _mm256_store_pd(upper, _mm256_max_pd(hi, floor_all));
+    for (int i = 1; i < 4; ++i)  // insertion sort of four values
+      for (int j = i; j > 0 && upper[j - 1] > upper[j]; --j) std::swap(upper[j - 1], upper[j]);
+    constexpr double node0 = 0.21132486540518711775, node1 = 0.78867513459481288225;
+    const __m256d one = splat(1.0);
+    p = _mm256_setzero_pd();
+    double x0 = _mm256_cvtsd_f64(floor_all);
+    for (int m = 0; m < 4; ++m) {
+      const double width = upper[m] - x0;
+      if (width > 0.0) {
+        const __m256d start = splat(x0);
+        const __m256d linear = _mm256_cmp_pd(hi, start, _CMP_GT_OQ);  // F_j rises on this piece
+        const __m256d c0 = _mm256_mul_pd(_mm256_sub_pd(start, lo), inv_width);
+        const __m256d cdf0 = _mm256_blendv_pd(one, _mm256_fmadd_pd(inv_width, splat(node0 * width), c0), linear);
+        const __m256d cdf1 = _mm256_blendv_pd(one, _mm256_fmadd_pd(inv_width, splat(node1 * width), c0), linear);
+        const __m256d integral = _mm256_add_pd(product_of_others(cdf0), product_of_others(cdf1));     // weights 1/2
+        const __m256d piece = _mm256_mul_pd(integral, _mm256_mul_pd(splat(0.5 * width), inv_width));  // f_i = 1/w_i
+        p = _mm256_add_pd(p, _mm256_and_pd(linear, piece));
+      }
+      x0 = upper[m];
+    }
+  }
+  p = _mm256_max_pd(p, splat(thompson_floor));
+  return _mm256_div_pd(p, lanes_sum(p));
+}
+
+/// eqs. 3, 6, 7, 8 from `out.q`, `log_pi_ts` (already in `out`) and the main space's log pi_TS.
+SUBGOAL_AVX2 void free_energy4(const SpaceEvaluation* main, const Constants& c, const FreeEnergyConfig& config,
+                               __m256d q, __m256d u, SpaceEvaluation& out) {
+  const __m256d ref = main ? _mm256_loadu_pd(main->log_pi_ts.data()) : u;  // U(., s, Main)
+  const __m256d greedy = _mm256_cmp_pd(q, lanes_max(q), _CMP_EQ_OQ);       // ties share the greedy mass
+  const int count = __builtin_popcount(static_cast<unsigned>(_mm256_movemask_pd(greedy)));
+  const __m256d pi_b = _mm256_blendv_pd(splat(c.base), splat(c.greedy[count]), greedy);
+  const __m256d log_b = _mm256_blendv_pd(splat(c.log_base), splat(c.log_greedy[count]), greedy);
+  const double inv_alpha = 1.0 / config.alpha, inv_beta = 1.0 / config.beta;
+  const __m256d hat = _mm256_fnmadd_pd(splat(inv_beta), _mm256_sub_pd(u, ref), u);  // eq. 8
+  const __m256d alpha_hat = _mm256_mul_pd(splat(config.alpha), hat);
+  // eq. 7 in log space with the log-sum-exp shift; pi_B = 0 (epsilon = 0, not greedy) gives pi* = 0.
+  const __m256d excluded = _mm256_cmp_pd(pi_b, _mm256_setzero_pd(), _CMP_EQ_OQ);
+  const __m256d log_w =
+      _mm256_blendv_pd(_mm256_add_pd(log_b, alpha_hat), splat(-std::numeric_limits<double>::infinity()), excluded);
+  const __m256d top = lanes_max(log_w);
+  const __m256d w = exp4(_mm256_sub_pd(log_w, top));
+  const __m256d z = lanes_sum(w);
+  const __m256d log_z = _mm256_add_pd(log4(z), top);
+  const __m256d pi_star = _mm256_div_pd(w, z);
+  // eq. 6 at pi*: ln pi* = ln w - ln z and ln(pi* / pi_B) = alpha U^ - ln z in closed form; 0 log 0 = 0.
+  const __m256d bracket =
+      _mm256_sub_pd(_mm256_fmadd_pd(splat(inv_alpha), _mm256_sub_pd(alpha_hat, log_z),
+                                    _mm256_mul_pd(splat(inv_beta), _mm256_sub_pd(_mm256_sub_pd(log_w, log_z), ref))),
+                    u);
+  const __m256d present = _mm256_cmp_pd(pi_star, _mm256_setzero_pd(), _CMP_NEQ_OQ);
+  const __m256d terms = _mm256_and_pd(present, _mm256_mul_pd(pi_star, bracket));
+  _mm256_storeu_pd(out.pi_b.data(), pi_b);
+  _mm256_storeu_pd(out.pi_star.data(), pi_star);
+  out.free_energy = _mm256_cvtsd_f64(lanes_sum(terms));
+}
+
+/// pi_TS (eq. 10; the exact scalar code when an interval has zero width), its log (eq. 3) and the
+/// free energy, from q and mu in lanes.
+SUBGOAL_AVX2 void policy4(const SpaceEvaluation* main, const Constants& c, const FreeEnergyConfig& config, __m256d q,
+                          __m256d mu, SpaceEvaluation& out) {
+  const __m256d lo = _mm256_sub_pd(q, mu), hi = _mm256_add_pd(q, mu);
+  __m256d pi_ts;
+  if (_mm256_movemask_pd(_mm256_cmp_pd(hi, lo, _CMP_GT_OQ)) == 0xF) {
+    pi_ts = thompson4(lo, hi);
+  } else {  // a point mass (mu = 0 cannot happen for nu < 3, but the exact code handles it)
+    alignas(32) double l[4], h[4], p[4];
+    _mm256_store_pd(l, lo);
+    _mm256_store_pd(h, hi);
+    thompson_exact({l, 4}, {h, 4}, {p, 4});
+    pi_ts = _mm256_load_pd(p);
+  }
+  const __m256d u = log4(pi_ts);
+  _mm256_storeu_pd(out.pi_ts.data(), pi_ts);
+  _mm256_storeu_pd(out.log_pi_ts.data(), u);
+  free_energy4(main, c, config, q, u, out);
+}
+
+/// eqs. 12-13 in lanes: the interval half-widths from n, S1, S2.
+SUBGOAL_AVX2 __m256d widths4(__m256d n, __m256d s1, __m256d s2, double log_term) {
+  const __m256d radicand =
+      _mm256_div_pd(_mm256_fmsub_pd(n, s2, _mm256_mul_pd(s1, s1)), _mm256_mul_pd(n, _mm256_sub_pd(n, splat(1.0))));
+  const __m256d sd = _mm256_and_pd(_mm256_cmp_pd(n, splat(2.0), _CMP_GE_OQ),
+                                   _mm256_sqrt_pd(_mm256_max_pd(radicand, _mm256_setzero_pd())));
+  const __m256d inv_count =
+      _mm256_blendv_pd(_mm256_div_pd(splat(1.0), n), splat(1.0), _mm256_cmp_pd(n, _mm256_setzero_pd(), _CMP_EQ_OQ));
+  const __m256d t = _mm256_mul_pd(splat(log_term), inv_count);
+  return _mm256_fmadd_pd(sd, _mm256_sqrt_pd(_mm256_add_pd(t, t)), _mm256_mul_pd(splat(3.0), t));
+}
+
+/// Widths, then the policy part, from statistics in lanes (q already the space's Q).
+SUBGOAL_AVX2 void space4(__m256d n, __m256d s1, __m256d s2, __m256d q, const SpaceEvaluation* main, double epsilon,
+                         const FreeEnergyConfig& config, SpaceEvaluation& out) {
+  const Constants& c = constants(config.nu, epsilon);
+  const __m256d mu = widths4(n, s1, s2, c.log_term);
+  out.num_actions = 4;
+  _mm256_storeu_pd(out.q.data(), q);
+  _mm256_storeu_pd(out.n.data(), n);
+  _mm256_storeu_pd(out.mu.data(), mu);
+  policy4(main, c, config, q, mu, out);
+}
+
+/// Four rows {n, S1, S2, Q} (one per action) to the vectors n, S1, S2, Q over the actions.
+SUBGOAL_AVX2 void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& n, __m256d& s1, __m256d& s2,
+                             __m256d& q) {
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);  // n0 n1 S2_0 S2_1 | S1 S1 Q Q
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  n = _mm256_permute2f128_pd(t0, t2, 0x20);
+  s2 = _mm256_permute2f128_pd(t0, t2, 0x31);
+  s1 = _mm256_permute2f128_pd(t1, t3, 0x20);
+  q = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+SUBGOAL_AVX2 void evaluate_space4(const ActionStats* stats, const SpaceEvaluation* main, double epsilon,
+                                  const FreeEnergyConfig& config, SpaceEvaluation& out) {
+  __m256d n, s1, s2, q;
+  transpose4(_mm256_loadu_pd(&stats[0].n), _mm256_loadu_pd(&stats[1].n), _mm256_loadu_pd(&stats[2].n),
+             _mm256_loadu_pd(&stats[3].n), n, s1, s2, q);
+  space4(n, s1, s2, q, main, epsilon, config, out);
+}
+
+SUBGOAL_AVX2 void aggregation4(const ActionStats* const* rows, std::size_t count, const SpaceEvaluation& main,
+                               double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) {
+  // eq. 28: per action the sums of {n, S1, S2, Q} (one vector per action) and of n Q (lane 0).
+  __m256d sum0 = _mm256_setzero_pd(), sum1 = sum0, sum2 = sum0, sum3 = sum0;
+  __m256d nq0 = sum0, nq1 = sum0, nq2 = sum0, nq3 = sum0;
+  constexpr int q_to_lane0 = 3;  // _mm256_permute4x64_pd selector: lane 0 <- lane 3 (Q)
+  for (std::size_t k = 0; k < count; ++k) {
+    const ActionStats* row = rows[k];
+    const __m256d a0 = _mm256_loadu_pd(&row[0].n), a1 = _mm256_loadu_pd(&row[1].n);
+    const __m256d a2 = _mm256_loadu_pd(&row[2].n), a3 = _mm256_loadu_pd(&row[3].n);
+    sum0 = _mm256_add_pd(sum0, a0);
+    sum1 = _mm256_add_pd(sum1, a1);
+    sum2 = _mm256_add_pd(sum2, a2);
+    sum3 = _mm256_add_pd(sum3, a3);
+    nq0 = _mm256_fmadd_pd(a0, _mm256_permute4x64_pd(a0, q_to_lane0), nq0);
+    nq1 = _mm256_fmadd_pd(a1, _mm256_permute4x64_pd(a1, q_to_lane0), nq1);
+    nq2 = _mm256_fmadd_pd(a2, _mm256_permute4x64_pd(a2, q_to_lane0), nq2);
+    nq3 = _mm256_fmadd_pd(a3, _mm256_permute4x64_pd(a3, q_to_lane0), nq3);
+  }
+  __m256d n, s1, s2, q_sum;
+  transpose4(sum0, sum1, sum2, sum3, n, s1, s2, q_sum);
+  const __m256d nq =
+      _mm256_permute2f128_pd(_mm256_unpacklo_pd(nq0, nq1), _mm256_unpacklo_pd(nq2, nq3), 0x20);  // lanes 0 of each
+  // The n-weighted mean of Q; the plain mean where no neighbour was updated.
+  const __m256d q = _mm256_blendv_pd(_mm256_div_pd(q_sum, splat(static_cast<double>(count))), _mm256_div_pd(nq, n),
+                                     _mm256_cmp_pd(n, _mm256_setzero_pd(), _CMP_GT_OQ));
+  space4(n, s1, s2, q, &main, epsilon, config, out);
+}
+
+SUBGOAL_AVX2 void log4_array(const double* in, double* out) { _mm256_storeu_pd(out, log4(_mm256_loadu_pd(in))); }
+SUBGOAL_AVX2 void exp4_array(const double* in, double* out) { _mm256_storeu_pd(out, exp4(_mm256_loadu_pd(in))); }
+
+SUBGOAL_AVX2 void policy4_from_out(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
+                                   SpaceEvaluation& out) {
+  policy4(main, constants(config.nu, epsilon), config, _mm256_loadu_pd(out.q.data()), _mm256_loadu_pd(out.mu.data()),
+          out);
+}
+
+}  // namespace
+
+bool fast_kernel_available() noexcept {
+  static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return available;
+}
+
+void detail::evaluate_space_fast(std::span<const ActionStats> stats, const SpaceEvaluation* main, double epsilon,
+                                 const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
+  assert(stats.size() == 4 && fast_kernel_available());
+  evaluate_space4(stats.data(), main, epsilon, config, out);
+}
+
+void detail::space_policy_fast(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
+                               SpaceEvaluation& out) noexcept {
+  assert(out.num_actions == 4 && fast_kernel_available());
+  policy4_from_out(main, epsilon, config, out);
+}
+
+void detail::aggregation_space_fast(std::span<const ActionStats* const> rows, const SpaceEvaluation& main,
+                                    double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
+  assert(!rows.empty() && fast_kernel_available());
+  aggregation4(rows.data(), rows.size(), main, epsilon, config, out);
+}
+
+void detail::fast_log4(const double* in, double* out) noexcept { log4_array(in, out); }
+void detail::fast_exp4(const double* in, double* out) noexcept { exp4_array(in, out); }
+
+#else  // no AVX2 kernel in this build: fast_kernel_available() is false and the source never calls these
+
+bool fast_kernel_available() noexcept { return false; }
+
+void detail::evaluate_space_fast(std::span<const ActionStats> stats, const SpaceEvaluation* main, double epsilon,
+                                 const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
+  evaluate_space(stats, main, epsilon, config, out);
+}
+
+void detail::space_policy_fast(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
+                               SpaceEvaluation& out) noexcept {
+  std::array<double, max_actions> lo, hi;
+  for (int a = 0; a < out.num_actions; ++a) {
+    lo[a] = out.q[a] - out.mu[a];
+    hi[a] = out.q[a] + out.mu[a];
+  }
+  const auto n = static_cast<std::size_t>(out.num_actions);
+  thompson_exact({lo.data(), n}, {hi.data(), n}, {out.pi_ts.data(), n});
+  for (int a = 0; a < out.num_actions; ++a) out.log_pi_ts[a] = std::log(out.pi_ts[a]);
+  evaluate_free_energy(main, epsilon, config, out);
+}
+
+void detail::aggregation_space_fast(std::span<const ActionStats* const> rows, const SpaceEvaluation& main,
+                                    double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
+  std::array<ActionStats, max_actions> agg;
+  aggregate_stats(rows, 4, {agg.data(), 4});
+  evaluate_space({agg.data(), 4}, &main, epsilon, config, out);
+}
+
+void detail::fast_log4(const double* in, double* out) noexcept {
+  for (int k = 0; k < 4; ++k) out[k] = std::log(in[k]);
+}
+void detail::fast_exp4(const double* in, double* out) noexcept {
+  for (int k = 0; k < 4; ++k) out[k] = std::exp(in[k]);
+}
+
+#endif
+
+}  // namespace subgoal
