@@ -80,7 +80,8 @@ TEST_CASE("param tables: nested configs keep their keys; the table's defaults ar
   entry.variant = FreeEnergyVariant::entry;
   std::vector<std::string> keys;
   for (const auto& d : describe_params(entry)) keys.push_back(d.key);
-  CHECK(keys == std::vector<std::string>{"alpha", "beta", "nu", "L", "tie-tolerance", "nms-radius", "nms", "otsu"});
+  CHECK(keys ==
+        std::vector<std::string>{"alpha", "beta", "nu", "L", "tie-tolerance", "kernel", "nms-radius", "nms", "otsu"});
   const auto c = FreeEnergyContrastConfig::from_params(ContrastStatistic::margin, {{"alpha", "2"}, {"log", "true"}});
   CHECK(c.free_energy.alpha == 2.0);
   CHECK(c.log_scale);

@@ -152,6 +152,21 @@ TEST_CASE("fast kernel: evaluate_space_fast and aggregation_space_fast against t
     }
     CHECK(within_bound(fast_main.free_energy, exact_main.free_energy));
     CHECK(within_bound(fast_agg.free_energy, exact_agg.free_energy));
+    // The fused path (a stale main space evaluated together with the aggregation space).
+    SpaceEvaluation fused_main, fused_agg;
+    fused_main.num_actions = 4;
+    fused_main.q = exact_main.q;
+    fused_main.n = exact_main.n;
+    fused_main.mu = exact_main.mu;
+    detail::both_spaces_fast(pointers, eps, cfg, fused_main, fused_agg);
+    CHECK(within_bound(fused_main.free_energy, exact_main.free_energy));
+    CHECK(within_bound(fused_agg.free_energy, exact_agg.free_energy));
+    for (int a = 0; a < 4; ++a) {
+      CAPTURE(a);
+      CHECK(std::fabs(fused_main.pi_star[a] - exact_main.pi_star[a]) <= 1e-12);
+      CHECK(std::fabs(fused_agg.pi_star[a] - exact_agg.pi_star[a]) <= 1e-12);
+      CHECK(fused_agg.mu[a] == doctest::Approx(exact_agg.mu[a]).epsilon(1e-10));
+    }
     worst = std::max({worst, std::fabs(fast_main.free_energy - exact_main.free_energy),
                       std::fabs(fast_agg.free_energy - exact_agg.free_energy)});
   }

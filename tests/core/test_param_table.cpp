@@ -104,7 +104,8 @@ TEST_CASE("param table: FreeEnergyConfig, every key at its bounds, NaN, unknown 
       FreeEnergyConfig{}, [](const ParamMap& p) { return FreeEnergyConfig::from_params(p); }, "free-energy");
   std::vector<std::string> keys;
   for (const auto& d : describe_params(FreeEnergyConfig{})) keys.push_back(d.key);
-  CHECK(keys == std::vector<std::string>{"alpha", "beta", "nu", "L", "tie-tolerance", "nms-radius", "nms", "otsu"});
+  CHECK(keys ==
+        std::vector<std::string>{"alpha", "beta", "nu", "L", "tie-tolerance", "kernel", "nms-radius", "nms", "otsu"});
 }
 
 TEST_CASE("param table: PostprocessConfig checks its keys in validate()") {

@@ -345,35 +345,57 @@ const SpaceEvaluation& FreeEnergySource::main_evaluation(StateId s, double epsil
   return cached;
 }
 
-void FreeEnergySource::aggregation_evaluation(StateId s, const SpaceEvaluation& main, double epsilon,
-                                              SpaceEvaluation& out) const noexcept {
+std::span<const ActionStats* const> FreeEnergySource::neighbour_rows(StateId s, NeighbourRows& rows) const {
   const auto phi = neighbourhood(s);
-  std::array<const ActionStats*, 64> rows;
-  std::vector<const ActionStats*> many;  // only for neighbourhoods larger than 64 (L > 4)
-  const ActionStats** begin = rows.data();
-  if (phi.size() > rows.size()) {
-    many.resize(phi.size());
-    begin = many.data();
+  const ActionStats** begin = rows.inline_rows.data();
+  if (phi.size() > rows.inline_rows.size()) {  // only for neighbourhoods larger than 64 (L > 4)
+    rows.more.resize(phi.size());
+    begin = rows.more.data();
   }
   for (std::size_t k = 0; k < phi.size(); ++k) begin[k] = stats_row(phi[k]);
-  if (fast_) return detail::aggregation_space_fast({begin, phi.size()}, main, epsilon, config_, out);
+  return {begin, phi.size()};
+}
+
+void FreeEnergySource::aggregation_evaluation(StateId s, const SpaceEvaluation& main, double epsilon,
+                                              SpaceEvaluation& out) const noexcept {
+  NeighbourRows storage;
+  const auto rows = neighbour_rows(s, storage);
+  if (fast_) return detail::aggregation_space_fast(rows, main, epsilon, config_, out);
   std::array<ActionStats, max_actions> agg;
-  aggregate_stats({begin, phi.size()}, num_actions_, {agg.data(), static_cast<std::size_t>(num_actions_)});
+  aggregate_stats(rows, num_actions_, {agg.data(), static_cast<std::size_t>(num_actions_)});
   evaluate_space({agg.data(), static_cast<std::size_t>(num_actions_)}, &main, epsilon, config_, out);
+}
+
+const SpaceEvaluation& FreeEnergySource::evaluate_spaces(StateId s, double epsilon,
+                                                         SpaceEvaluation& aggregation) const noexcept {
+  if (fast_) {
+    // A stale main space is evaluated together with the aggregation space (the fast kernel
+    // overlaps the two); the row pointers are taken after touch(), which may move the rows.
+    const int slot = touch(s);
+    double& cached_epsilon = main_cache_epsilon_[static_cast<std::size_t>(slot)];
+    SpaceEvaluation& cached = main_cache_[static_cast<std::size_t>(slot)];
+    if (!(cached_epsilon == epsilon)) {
+      NeighbourRows storage;
+      detail::both_spaces_fast(neighbour_rows(s, storage), epsilon, config_, cached, aggregation);
+      cached_epsilon = epsilon;
+      return cached;
+    }
+  }
+  const SpaceEvaluation& main = main_evaluation(s, epsilon);
+  aggregation_evaluation(s, main, epsilon, aggregation);
+  return main;
 }
 
 StateEvaluation FreeEnergySource::evaluate(StateId s, double epsilon) const noexcept {
   StateEvaluation e;
-  e.main = main_evaluation(s, epsilon);
-  aggregation_evaluation(s, e.main, epsilon, e.aggregation);
+  e.main = evaluate_spaces(s, epsilon, e.aggregation);
   e.best = e.main.free_energy <= e.aggregation.free_energy + config_.tie_tolerance ? Space::main : Space::aggregation;
   return e;
 }
 
 Space FreeEnergySource::choose(StateId s, double epsilon) const noexcept {
-  const SpaceEvaluation& main = main_evaluation(s, epsilon);
   SpaceEvaluation& agg = scratch_;  // reused: no per-step zeroing of the arrays
-  aggregation_evaluation(s, main, epsilon, agg);
+  const SpaceEvaluation& main = evaluate_spaces(s, epsilon, agg);
   // eq. 29 with the tolerance of docs/specification.md: Main wins near-ties.
   return main.free_energy <= agg.free_energy + config_.tie_tolerance ? Space::main : Space::aggregation;
 }

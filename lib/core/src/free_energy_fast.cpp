@@ -31,6 +31,8 @@ static_assert(sizeof(ActionStats) == 4 * sizeof(double), "one ActionStats is one
 namespace {
 
 #define SUBGOAL_AVX2 __attribute__((target("avx2,fma")))
+// Inlined into one body, the main and aggregation spaces' chains (divisions, ln, exp) interleave.
+#define SUBGOAL_AVX2_INLINE __attribute__((target("avx2,fma"), always_inline)) inline
 
 /// ln(3 / nu) of eq. 12 and pi_B's values and logs for (epsilon, 4 actions), kept per thread for
 /// the last (nu, epsilon) as in free_energy.cpp.
@@ -81,36 +83,36 @@ SUBGOAL_AVX2 inline __m256d product_of_others(__m256d v) {
   return _mm256_mul_pd(partner, _mm256_permute2f128_pd(pair, pair, 1));  // v1(v2v3) v0(v2v3) v3(v0v1) v2(v0v1)
 }
 
+/// c0 + c1 x in every lane.
+SUBGOAL_AVX2 inline __m256d linear_term(__m256d x, double c0, double c1) {
+  return _mm256_fmadd_pd(x, splat(c1), splat(c0));
+}
+
 // ln 2 split so that n * ln2_hi is exact for |n| < 2^11 (fdlibm's constants).
 constexpr double ln2_hi = 6.93147180369123816490e-01;
 constexpr double ln2_lo = 1.90821492927058770002e-10;
 
 /// exp: x = n ln 2 + r with |r| <= ln 2 / 2, exp(r) by its Taylor polynomial of degree 13
-/// (truncation below 1e-17 relative), times 2^(n-1) * 2 (so that n = 1024 still builds a normal
+/// (truncation below 1e-17 relative; Estrin's scheme), times 2^(n-1) * 2 (so that n = 1024 still builds a normal
 /// power of two). Below -708 the result is flushed to 0, above 709.78 it is inf, NaN stays NaN.
-SUBGOAL_AVX2 __m256d exp4(__m256d x) {
+SUBGOAL_AVX2_INLINE __m256d exp4(__m256d x) {
   const __m256d low = splat(-708.0), high = splat(709.782712893384);
   const __m256d xc = _mm256_min_pd(_mm256_max_pd(x, low), high);
   const __m256d n = _mm256_round_pd(_mm256_mul_pd(xc, splat(1.4426950408889634)), _MM_FROUND_TO_NEAREST_INT);
   __m256d r = _mm256_fnmadd_pd(n, splat(ln2_hi), xc);
   r = _mm256_fnmadd_pd(n, splat(ln2_lo), r);
-  // 1/k! for k = 13 down to 0 (Horner).
-  constexpr double inv_factorial[14] = {1.0 / 6227020800.0,
-                                        1.0 / 479001600.0,
-                                        1.0 / 39916800.0,
-                                        1.0 / 3628800.0,
-                                        1.0 / 362880.0,
-                                        1.0 / 40320.0,
-                                        1.0 / 5040.0,
-                                        1.0 / 720.0,
-                                        1.0 / 120.0,
-                                        1.0 / 24.0,
-                                        1.0 / 6.0,
-                                        0.5,
-                                        1.0,
-                                        1.0};
-  __m256d p = splat(inv_factorial[0]);
-  for (int k = 1; k < 14; ++k) p = _mm256_fmadd_pd(p, r, splat(inv_factorial[k]));
+  // exp(r) = sum_{k <= 13} r^k / k!, evaluated by Estrin's scheme (pairs, then powers r^2, r^4,
+  // r^8), which shortens the dependency chain from 13 FMAs to 5 operations.
+  const __m256d r2 = _mm256_mul_pd(r, r), r4 = _mm256_mul_pd(r2, r2), r8 = _mm256_mul_pd(r4, r4);
+  const __m256d p01 = linear_term(r, 1.0, 1.0), p23 = linear_term(r, 1.0 / 2, 1.0 / 6),
+                p45 = linear_term(r, 1.0 / 24, 1.0 / 120);
+  const __m256d p67 = linear_term(r, 1.0 / 720, 1.0 / 5040), p89 = linear_term(r, 1.0 / 40320, 1.0 / 362880);
+  const __m256d p1011 = linear_term(r, 1.0 / 3628800, 1.0 / 39916800),
+                p1213 = linear_term(r, 1.0 / 479001600, 1.0 / 6227020800);
+  const __m256d p03 = _mm256_fmadd_pd(p23, r2, p01), p47 = _mm256_fmadd_pd(p67, r2, p45);
+  const __m256d p811 = _mm256_fmadd_pd(p1011, r2, p89);
+  const __m256d p07 = _mm256_fmadd_pd(p47, r4, p03), p813 = _mm256_fmadd_pd(p1213, r4, p811);
+  const __m256d p = _mm256_fmadd_pd(p813, r8, p07);
   const __m128i n32 = _mm256_cvtpd_epi32(n);
   const __m256i biased = _mm256_add_epi64(_mm256_cvtepi32_epi64(n32), _mm256_set1_epi64x(1022));
   const __m256d scale = _mm256_castsi256_pd(_mm256_slli_epi64(biased, 52));  // 2^(n-1)
@@ -121,9 +123,9 @@ SUBGOAL_AVX2 __m256d exp4(__m256d x) {
 }
 
 /// ln: x = 2^e m with m in (sqrt(1/2), sqrt(2)], ln m = 2 atanh(s) with s = (m - 1) / (m + 1),
-/// |s| <= 0.1716, by its series to s^23 (truncation below 1e-19 relative); subnormal x are scaled by
-/// 2^52 first. ln 0 = -inf, ln x = NaN for x < 0 or NaN, ln inf = inf.
-SUBGOAL_AVX2 __m256d log4(__m256d x) {
+/// |s| <= 0.1716 (fdlibm's reduction and polynomial); subnormal x are scaled by 2^52 first. ln 0 = -inf, ln x = NaN for
+/// x < 0 or NaN, ln inf = inf.
+SUBGOAL_AVX2_INLINE __m256d log4(__m256d x) {
   const __m256d tiny = _mm256_cmp_pd(x, splat(std::numeric_limits<double>::min()), _CMP_LT_OQ);
   const __m256d xs = _mm256_blendv_pd(x, _mm256_mul_pd(x, splat(4503599627370496.0)), tiny);  // * 2^52
   const __m256i bits = _mm256_castpd_si256(xs);
@@ -139,11 +141,17 @@ SUBGOAL_AVX2 __m256d log4(__m256d x) {
   const __m256d f = _mm256_sub_pd(m, splat(1.0));
   const __m256d s = _mm256_div_pd(f, _mm256_add_pd(f, splat(2.0)));
   const __m256d z = _mm256_mul_pd(s, s);
-  // 1/(2k+1) for k = 11 down to 1: ln m = 2s + 2s z (1/3 + z/5 + ... + z^10/23).
-  __m256d p = splat(1.0 / 23.0);
-  for (int k = 10; k >= 1; --k) p = _mm256_fmadd_pd(p, z, splat(1.0 / (2 * k + 1)));
-  const __m256d two_s = _mm256_add_pd(s, s);
-  const __m256d log_m = _mm256_fmadd_pd(_mm256_mul_pd(two_s, z), p, two_s);
+  // ln m = 2s + s R(z), R(z) = z (Lg1 + z Lg2 + ... + z^6 Lg7): fdlibm's minimax polynomial for
+  // 2 atanh(s) / s - 2 on |s| < 0.1716 (error below 2^-58.45), by Estrin's scheme.
+  constexpr double lg1 = 6.666666666666735130e-01, lg2 = 3.999999999940941908e-01, lg3 = 2.857142874366239149e-01,
+                   lg4 = 2.222219843214978396e-01, lg5 = 1.818357216161805012e-01, lg6 = 1.531383769920937332e-01,
+                   lg7 = 1.479819860511658591e-01;
+  const __m256d z2 = _mm256_mul_pd(z, z), z4 = _mm256_mul_pd(z2, z2);
+  const __m256d c12 = _mm256_fmadd_pd(z, splat(lg2), splat(lg1)), c34 = _mm256_fmadd_pd(z, splat(lg4), splat(lg3));
+  const __m256d c56 = _mm256_fmadd_pd(z, splat(lg6), splat(lg5));
+  const __m256d c14 = _mm256_fmadd_pd(c34, z2, c12), c57 = _mm256_fmadd_pd(z2, splat(lg7), c56);
+  const __m256d r_of_z = _mm256_mul_pd(z, _mm256_fmadd_pd(c57, z4, c14));
+  const __m256d log_m = _mm256_fmadd_pd(s, r_of_z, _mm256_add_pd(s, s));
   __m256d result = _mm256_fmadd_pd(e, splat(ln2_hi), _mm256_fmadd_pd(e, splat(ln2_lo), log_m));
   constexpr double inf = std::numeric_limits<double>::infinity();
   result = _mm256_blendv_pd(result, splat(-inf), _mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_EQ_OQ));
@@ -157,7 +165,7 @@ SUBGOAL_AVX2 __m256d log4(__m256d x) {
 /// ends; on each, the integrand f_i prod_{j != i} F_j has degree <= 3, which the 2-point
 /// Gauss-Legendre rule integrates exactly. Zero-width pieces are skipped; one contender gives 1.
 /// Then the clamp at thompson_floor and the renormalisation of docs/specification.md.
-SUBGOAL_AVX2 __m256d thompson4(__m256d lo, __m256d hi) {
+SUBGOAL_AVX2_INLINE __m256d thompson4(__m256d lo, __m256d hi) {
   const __m256d floor_all = lanes_max(lo);
   const __m256d contender = _mm256_cmp_pd(hi, floor_all, _CMP_GT_OQ);
   __m256d p;
@@ -167,15 +175,23 @@ SUBGOAL_AVX2 __m256d thompson4(__m256d lo, __m256d hi) {
     const __m256d inv_width = _mm256_div_pd(splat(1.0), _mm256_sub_pd(hi, lo));
     alignas(32) double upper[4];
     _mm256_store_pd(upper, _mm256_max_pd(hi, floor_all));
-    for (int i = 1; i < 4; ++i)  // insertion sort of four values
-      for (int j = i; j > 0 && upper[j - 1] > upper[j]; --j) std::swap(upper[j - 1], upper[j]);
+    const auto exchange = [&upper](int i, int j) {  // an optimal sorting network for four values
+      const double a = std::min(upper[i], upper[j]), b = std::max(upper[i], upper[j]);
+      upper[i] = a;
+      upper[j] = b;
+    };
+    exchange(0, 1);
+    exchange(2, 3);
+    exchange(0, 2);
+    exchange(1, 3);
+    exchange(1, 2);
     constexpr double node0 = 0.21132486540518711775, node1 = 0.78867513459481288225;
     const __m256d one = splat(1.0);
     p = _mm256_setzero_pd();
     double x0 = _mm256_cvtsd_f64(floor_all);
     for (int m = 0; m < 4; ++m) {
-      const double width = upper[m] - x0;
-      if (width > 0.0) {
+      const double width = upper[m] - x0;  // a zero-width piece adds exactly 0
+      {
         const __m256d start = splat(x0);
         const __m256d linear = _mm256_cmp_pd(hi, start, _CMP_GT_OQ);  // F_j rises on this piece
         const __m256d c0 = _mm256_mul_pd(_mm256_sub_pd(start, lo), inv_width);
@@ -192,11 +208,11 @@ SUBGOAL_AVX2 __m256d thompson4(__m256d lo, __m256d hi) {
   return _mm256_div_pd(p, lanes_sum(p));
 }
 
-/// eqs. 3, 6, 7, 8 from `out.q`, `log_pi_ts` (already in `out`) and the main space's log pi_TS.
-SUBGOAL_AVX2 void free_energy4(const SpaceEvaluation* main, const Constants& c, const FreeEnergyConfig& config,
-                               __m256d q, __m256d u, SpaceEvaluation& out) {
-  const __m256d ref = main ? _mm256_loadu_pd(main->log_pi_ts.data()) : u;  // U(., s, Main)
-  const __m256d greedy = _mm256_cmp_pd(q, lanes_max(q), _CMP_EQ_OQ);       // ties share the greedy mass
+/// eqs. 6, 7, 8 from q, U = ln pi_TS (eq. 3) and the main space's U (`ref`).
+SUBGOAL_AVX2_INLINE void free_energy4(__m256d ref, const Constants& c, const FreeEnergyConfig& config, __m256d q,
+                                      __m256d u, SpaceEvaluation& out) {
+  // ref = U(., s, Main): u itself in the main space.
+  const __m256d greedy = _mm256_cmp_pd(q, lanes_max(q), _CMP_EQ_OQ);  // ties share the greedy mass
   const int count = __builtin_popcount(static_cast<unsigned>(_mm256_movemask_pd(greedy)));
   const __m256d pi_b = _mm256_blendv_pd(splat(c.base), splat(c.greedy[count]), greedy);
   const __m256d log_b = _mm256_blendv_pd(splat(c.log_base), splat(c.log_greedy[count]), greedy);
@@ -209,44 +225,46 @@ SUBGOAL_AVX2 void free_energy4(const SpaceEvaluation* main, const Constants& c, 
       _mm256_blendv_pd(_mm256_add_pd(log_b, alpha_hat), splat(-std::numeric_limits<double>::infinity()), excluded);
   const __m256d top = lanes_max(log_w);
   const __m256d w = exp4(_mm256_sub_pd(log_w, top));
+  // eq. 6 at pi* = w / z with ln pi* = ln w - ln z and ln(pi* / pi_B) = alpha U^ - ln z (ln z of the
+  // unshifted normaliser). As pi* sums to 1, F = sum_a pi*_a B_a - (1/alpha + 1/beta) ln z with
+  // B_a = U^_a + (ln w_a - U_Main,a) / beta - U_a, so that ln z (a scalar ln) runs beside the sum
+  // instead of before it. 0 log 0 = 0: lanes with pi* = 0 are dropped.
+  const __m256d bracket = _mm256_sub_pd(
+      _mm256_fmadd_pd(splat(inv_beta), _mm256_sub_pd(log_w, ref), _mm256_mul_pd(splat(inv_alpha), alpha_hat)), u);
+  const __m256d present = _mm256_cmp_pd(w, _mm256_setzero_pd(), _CMP_NEQ_OQ);
   const __m256d z = lanes_sum(w);
-  const __m256d log_z = _mm256_add_pd(log4(z), top);
-  const __m256d pi_star = _mm256_div_pd(w, z);
-  // eq. 6 at pi*: ln pi* = ln w - ln z and ln(pi* / pi_B) = alpha U^ - ln z in closed form; 0 log 0 = 0.
-  const __m256d bracket =
-      _mm256_sub_pd(_mm256_fmadd_pd(splat(inv_alpha), _mm256_sub_pd(alpha_hat, log_z),
-                                    _mm256_mul_pd(splat(inv_beta), _mm256_sub_pd(_mm256_sub_pd(log_w, log_z), ref))),
-                    u);
-  const __m256d present = _mm256_cmp_pd(pi_star, _mm256_setzero_pd(), _CMP_NEQ_OQ);
-  const __m256d terms = _mm256_and_pd(present, _mm256_mul_pd(pi_star, bracket));
+  const double log_z = _mm256_cvtsd_f64(log4(z)) + _mm256_cvtsd_f64(top);
+  const __m256d weighted = lanes_sum(_mm256_and_pd(present, _mm256_mul_pd(w, bracket)));
   _mm256_storeu_pd(out.pi_b.data(), pi_b);
-  _mm256_storeu_pd(out.pi_star.data(), pi_star);
-  out.free_energy = _mm256_cvtsd_f64(lanes_sum(terms));
+  _mm256_storeu_pd(out.pi_star.data(), _mm256_div_pd(w, z));
+  out.free_energy = _mm256_cvtsd_f64(_mm256_div_pd(weighted, z)) - (inv_alpha + inv_beta) * log_z;
 }
 
-/// pi_TS (eq. 10; the exact scalar code when an interval has zero width), its log (eq. 3) and the
-/// free energy, from q and mu in lanes.
-SUBGOAL_AVX2 void policy4(const SpaceEvaluation* main, const Constants& c, const FreeEnergyConfig& config, __m256d q,
-                          __m256d mu, SpaceEvaluation& out) {
+/// pi_TS (eq. 10) from q and mu in lanes: thompson4, or the exact scalar code when an interval has
+/// zero width (mu = 0 cannot happen for nu < 3, but the exact code handles it).
+SUBGOAL_AVX2_INLINE __m256d pi_ts4(__m256d q, __m256d mu) {
   const __m256d lo = _mm256_sub_pd(q, mu), hi = _mm256_add_pd(q, mu);
-  __m256d pi_ts;
-  if (_mm256_movemask_pd(_mm256_cmp_pd(hi, lo, _CMP_GT_OQ)) == 0xF) {
-    pi_ts = thompson4(lo, hi);
-  } else {  // a point mass (mu = 0 cannot happen for nu < 3, but the exact code handles it)
-    alignas(32) double l[4], h[4], p[4];
-    _mm256_store_pd(l, lo);
-    _mm256_store_pd(h, hi);
-    thompson_exact({l, 4}, {h, 4}, {p, 4});
-    pi_ts = _mm256_load_pd(p);
-  }
+  if (_mm256_movemask_pd(_mm256_cmp_pd(hi, lo, _CMP_GT_OQ)) == 0xF) return thompson4(lo, hi);
+  alignas(32) double l[4], h[4], p[4];
+  _mm256_store_pd(l, lo);
+  _mm256_store_pd(h, hi);
+  thompson_exact({l, 4}, {h, 4}, {p, 4});
+  return _mm256_load_pd(p);
+}
+
+/// pi_TS, U = ln pi_TS (eq. 3), then the free energy, from q and mu in lanes. `main` is null for
+/// the main space.
+SUBGOAL_AVX2_INLINE void policy4(const SpaceEvaluation* main, const Constants& c, const FreeEnergyConfig& config,
+                                 __m256d q, __m256d mu, SpaceEvaluation& out) {
+  const __m256d pi_ts = pi_ts4(q, mu);
   const __m256d u = log4(pi_ts);
   _mm256_storeu_pd(out.pi_ts.data(), pi_ts);
   _mm256_storeu_pd(out.log_pi_ts.data(), u);
-  free_energy4(main, c, config, q, u, out);
+  free_energy4(main ? _mm256_loadu_pd(main->log_pi_ts.data()) : u, c, config, q, u, out);
 }
 
 /// eqs. 12-13 in lanes: the interval half-widths from n, S1, S2.
-SUBGOAL_AVX2 __m256d widths4(__m256d n, __m256d s1, __m256d s2, double log_term) {
+SUBGOAL_AVX2_INLINE __m256d widths4(__m256d n, __m256d s1, __m256d s2, double log_term) {
   const __m256d radicand =
       _mm256_div_pd(_mm256_fmsub_pd(n, s2, _mm256_mul_pd(s1, s1)), _mm256_mul_pd(n, _mm256_sub_pd(n, splat(1.0))));
   const __m256d sd = _mm256_and_pd(_mm256_cmp_pd(n, splat(2.0), _CMP_GE_OQ),
@@ -258,8 +276,8 @@ SUBGOAL_AVX2 __m256d widths4(__m256d n, __m256d s1, __m256d s2, double log_term)
 }
 
 /// Widths, then the policy part, from statistics in lanes (q already the space's Q).
-SUBGOAL_AVX2 void space4(__m256d n, __m256d s1, __m256d s2, __m256d q, const SpaceEvaluation* main, double epsilon,
-                         const FreeEnergyConfig& config, SpaceEvaluation& out) {
+SUBGOAL_AVX2_INLINE void space4(__m256d n, __m256d s1, __m256d s2, __m256d q, const SpaceEvaluation* main,
+                                double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) {
   const Constants& c = constants(config.nu, epsilon);
   const __m256d mu = widths4(n, s1, s2, c.log_term);
   out.num_actions = 4;
@@ -270,8 +288,8 @@ SUBGOAL_AVX2 void space4(__m256d n, __m256d s1, __m256d s2, __m256d q, const Spa
 }
 
 /// Four rows {n, S1, S2, Q} (one per action) to the vectors n, S1, S2, Q over the actions.
-SUBGOAL_AVX2 void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& n, __m256d& s1, __m256d& s2,
-                             __m256d& q) {
+SUBGOAL_AVX2_INLINE void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& n, __m256d& s1,
+                                    __m256d& s2, __m256d& q) {
   const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);  // n0 n1 S2_0 S2_1 | S1 S1 Q Q
   const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
   n = _mm256_permute2f128_pd(t0, t2, 0x20);
@@ -288,9 +306,11 @@ SUBGOAL_AVX2 void evaluate_space4(const ActionStats* stats, const SpaceEvaluatio
   space4(n, s1, s2, q, main, epsilon, config, out);
 }
 
-SUBGOAL_AVX2 void aggregation4(const ActionStats* const* rows, std::size_t count, const SpaceEvaluation& main,
-                               double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) {
-  // eq. 28: per action the sums of {n, S1, S2, Q} (one vector per action) and of n Q (lane 0).
+/// eq. 28 in lanes: the sums of n, S1, S2 over the neighbours' rows and the n-weighted mean of Q
+/// (the plain mean where no neighbour was updated).
+SUBGOAL_AVX2_INLINE void aggregate4(const ActionStats* const* rows, std::size_t count, __m256d& n, __m256d& s1,
+                                    __m256d& s2, __m256d& q) {
+  // Per action the sums of {n, S1, S2, Q} (one vector per action) and of n Q (lane 0).
   __m256d sum0 = _mm256_setzero_pd(), sum1 = sum0, sum2 = sum0, sum3 = sum0;
   __m256d nq0 = sum0, nq1 = sum0, nq2 = sum0, nq3 = sum0;
   constexpr int q_to_lane0 = 3;  // _mm256_permute4x64_pd selector: lane 0 <- lane 3 (Q)
@@ -307,14 +327,43 @@ SUBGOAL_AVX2 void aggregation4(const ActionStats* const* rows, std::size_t count
     nq2 = _mm256_fmadd_pd(a2, _mm256_permute4x64_pd(a2, q_to_lane0), nq2);
     nq3 = _mm256_fmadd_pd(a3, _mm256_permute4x64_pd(a3, q_to_lane0), nq3);
   }
-  __m256d n, s1, s2, q_sum;
+  __m256d q_sum;
   transpose4(sum0, sum1, sum2, sum3, n, s1, s2, q_sum);
   const __m256d nq =
       _mm256_permute2f128_pd(_mm256_unpacklo_pd(nq0, nq1), _mm256_unpacklo_pd(nq2, nq3), 0x20);  // lanes 0 of each
-  // The n-weighted mean of Q; the plain mean where no neighbour was updated.
-  const __m256d q = _mm256_blendv_pd(_mm256_div_pd(q_sum, splat(static_cast<double>(count))), _mm256_div_pd(nq, n),
-                                     _mm256_cmp_pd(n, _mm256_setzero_pd(), _CMP_GT_OQ));
+  q = _mm256_blendv_pd(_mm256_div_pd(q_sum, splat(static_cast<double>(count))), _mm256_div_pd(nq, n),
+                       _mm256_cmp_pd(n, _mm256_setzero_pd(), _CMP_GT_OQ));
+}
+
+SUBGOAL_AVX2 void aggregation4(const ActionStats* const* rows, std::size_t count, const SpaceEvaluation& main,
+                               double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) {
+  __m256d n, s1, s2, q;
+  aggregate4(rows, count, n, s1, s2, q);
   space4(n, s1, s2, q, &main, epsilon, config, out);
+}
+
+/// The main space's policy part (from its cached q and mu) and the whole aggregation space in one
+/// body, so that the two independent chains overlap; only the aggregation's last part (eq. 8)
+/// waits for the main space's U.
+SUBGOAL_AVX2 void both4(const ActionStats* const* rows, std::size_t count, double epsilon,
+                        const FreeEnergyConfig& config, SpaceEvaluation& main, SpaceEvaluation& agg) {
+  const Constants& c = constants(config.nu, epsilon);
+  __m256d n, s1, s2, agg_q;
+  aggregate4(rows, count, n, s1, s2, agg_q);
+  const __m256d agg_mu = widths4(n, s1, s2, c.log_term);
+  const __m256d main_q = _mm256_loadu_pd(main.q.data()), main_mu = _mm256_loadu_pd(main.mu.data());
+  const __m256d main_ts = pi_ts4(main_q, main_mu), agg_ts = pi_ts4(agg_q, agg_mu);
+  const __m256d main_u = log4(main_ts), agg_u = log4(agg_ts);
+  agg.num_actions = 4;
+  _mm256_storeu_pd(agg.q.data(), agg_q);
+  _mm256_storeu_pd(agg.n.data(), n);
+  _mm256_storeu_pd(agg.mu.data(), agg_mu);
+  _mm256_storeu_pd(main.pi_ts.data(), main_ts);
+  _mm256_storeu_pd(main.log_pi_ts.data(), main_u);
+  _mm256_storeu_pd(agg.pi_ts.data(), agg_ts);
+  _mm256_storeu_pd(agg.log_pi_ts.data(), agg_u);
+  free_energy4(main_u, c, config, main_q, main_u, main);
+  free_energy4(main_u, c, config, agg_q, agg_u, agg);
 }
 
 SUBGOAL_AVX2 void log4_array(const double* in, double* out) { _mm256_storeu_pd(out, log4(_mm256_loadu_pd(in))); }
@@ -351,6 +400,12 @@ void detail::aggregation_space_fast(std::span<const ActionStats* const> rows, co
   aggregation4(rows.data(), rows.size(), main, epsilon, config, out);
 }
 
+void detail::both_spaces_fast(std::span<const ActionStats* const> rows, double epsilon, const FreeEnergyConfig& config,
+                              SpaceEvaluation& main, SpaceEvaluation& out) noexcept {
+  assert(!rows.empty() && main.num_actions == 4 && fast_kernel_available());
+  both4(rows.data(), rows.size(), epsilon, config, main, out);
+}
+
 void detail::fast_log4(const double* in, double* out) noexcept { log4_array(in, out); }
 void detail::fast_exp4(const double* in, double* out) noexcept { exp4_array(in, out); }
 
@@ -381,6 +436,12 @@ void detail::aggregation_space_fast(std::span<const ActionStats* const> rows, co
   std::array<ActionStats, max_actions> agg;
   aggregate_stats(rows, 4, {agg.data(), 4});
   evaluate_space({agg.data(), 4}, &main, epsilon, config, out);
+}
+
+void detail::both_spaces_fast(std::span<const ActionStats* const> rows, double epsilon, const FreeEnergyConfig& config,
+                              SpaceEvaluation& main, SpaceEvaluation& out) noexcept {
+  space_policy_fast(nullptr, epsilon, config, main);
+  aggregation_space_fast(rows, main, epsilon, config, out);
 }
 
 void detail::fast_log4(const double* in, double* out) noexcept {

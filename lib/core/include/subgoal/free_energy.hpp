@@ -45,8 +45,8 @@ struct FreeEnergyConfig {
     v.real("tie-tolerance", tie_tolerance, ParamRange::closed(0, 1), "Main wins when F_Main <= F_Agg + tolerance",
            "eq. 29");
     v.choice("kernel", kernel, free_energy_kernel_choices,
-             "exact: bit-for-bit reproducible; fast: AVX2 vectorised (four actions, falls back to exact without AVX2), "
-             "free energies within 1e-9 of exact");
+             "exact: bit-for-bit reproducible; fast: AVX2 + FMA lanes (four actions; exact where unavailable), "
+             "|F - F_exact| <= 1e-9 (1 + |F_exact|)");
     postprocess.visit(v);
   }
   /// Checks the table's ranges; throws ConfigError naming the key and the range.
@@ -163,6 +163,13 @@ class FreeEnergySource final : public SubgoalSource {
   const SpaceEvaluation& main_evaluation(StateId s, double epsilon) const noexcept;
   void aggregation_evaluation(StateId s, const SpaceEvaluation& main, double epsilon,
                               SpaceEvaluation& out) const noexcept;
+  /// Both spaces at s: returns the main space (cached) and fills `aggregation`.
+  const SpaceEvaluation& evaluate_spaces(StateId s, double epsilon, SpaceEvaluation& aggregation) const noexcept;
+  struct NeighbourRows {  // pointers to the statistics rows of phi(s)
+    std::array<const ActionStats*, 64> inline_rows;
+    std::vector<const ActionStats*> more;  // only for neighbourhoods larger than 64 (L > 4)
+  };
+  std::span<const ActionStats* const> neighbour_rows(StateId s, NeighbourRows& rows) const;
 
   FreeEnergyConfig config_;
   int num_actions_;

@@ -35,6 +35,11 @@ void space_policy_fast(const SpaceEvaluation* main, double epsilon, const FreeEn
 void aggregation_space_fast(std::span<const ActionStats* const> rows, const SpaceEvaluation& main, double epsilon,
                             const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept;
 
+/// `space_policy_fast(nullptr, ..., main)` then `aggregation_space_fast(rows, main, ..., out)` in
+/// one body (the two chains overlap): what a step needs when the main space's policy is stale.
+void both_spaces_fast(std::span<const ActionStats* const> rows, double epsilon, const FreeEnergyConfig& config,
+                      SpaceEvaluation& main, SpaceEvaluation& out) noexcept;
+
 /// The kernel's vector ln and exp on four values (exposed for the accuracy tests). ln: exact
 /// special values (ln 0 = -inf, ln x = NaN for x < 0, ln inf = inf); exp: 0 below -708 (results
 /// under 2^-1021 are flushed), inf above 709.78. Precondition: fast_kernel_available().
