@@ -345,25 +345,35 @@ const SpaceEvaluation& FreeEnergySource::main_evaluation(StateId s, double epsil
   return cached;
 }
 
+void FreeEnergySource::aggregation_evaluation(StateId s, const SpaceEvaluation& main, double epsilon,
+                                              SpaceEvaluation& out) const noexcept {
+  if (fast_) {
+    NeighbourRows storage;
+    return detail::aggregation_space_fast(neighbour_rows(s, storage), main, epsilon, config_, out);
+  }
+  const auto phi = neighbourhood(s);
+  std::array<const ActionStats*, 64> rows;
+  std::vector<const ActionStats*> many;  // only for neighbourhoods larger than 64 (L > 4)
+  const ActionStats** begin = rows.data();
+  if (phi.size() > rows.size()) {
+    many.resize(phi.size());
+    begin = many.data();
+  }
+  for (std::size_t k = 0; k < phi.size(); ++k) begin[k] = stats_row(phi[k]);
+  std::array<ActionStats, max_actions> agg;
+  aggregate_stats({begin, phi.size()}, num_actions_, {agg.data(), static_cast<std::size_t>(num_actions_)});
+  evaluate_space({agg.data(), static_cast<std::size_t>(num_actions_)}, &main, epsilon, config_, out);
+}
+
 std::span<const ActionStats* const> FreeEnergySource::neighbour_rows(StateId s, NeighbourRows& rows) const {
   const auto phi = neighbourhood(s);
   const ActionStats** begin = rows.inline_rows.data();
-  if (phi.size() > rows.inline_rows.size()) {  // only for neighbourhoods larger than 64 (L > 4)
+  if (phi.size() > rows.inline_rows.size()) {
     rows.more.resize(phi.size());
     begin = rows.more.data();
   }
   for (std::size_t k = 0; k < phi.size(); ++k) begin[k] = stats_row(phi[k]);
   return {begin, phi.size()};
-}
-
-void FreeEnergySource::aggregation_evaluation(StateId s, const SpaceEvaluation& main, double epsilon,
-                                              SpaceEvaluation& out) const noexcept {
-  NeighbourRows storage;
-  const auto rows = neighbour_rows(s, storage);
-  if (fast_) return detail::aggregation_space_fast(rows, main, epsilon, config_, out);
-  std::array<ActionStats, max_actions> agg;
-  aggregate_stats(rows, num_actions_, {agg.data(), static_cast<std::size_t>(num_actions_)});
-  evaluate_space({agg.data(), static_cast<std::size_t>(num_actions_)}, &main, epsilon, config_, out);
 }
 
 const SpaceEvaluation& FreeEnergySource::evaluate_spaces(StateId s, double epsilon,
