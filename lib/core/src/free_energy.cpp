@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "subgoal/error.hpp"
+#include "subgoal/free_energy_fast.hpp"
 #include "subgoal/state_graph.hpp"
 #include "subgoal/thompson.hpp"
 
@@ -254,6 +255,8 @@ FreeEnergySource::FreeEnergySource(const SourceContext& context, FreeEnergyConfi
   config_.validate();
   if (num_actions_ < 1 || num_actions_ > max_actions)
     throw ConfigError("num-actions", fmt::format("{} is outside [1, {}]", num_actions_, max_actions));
+  // The fast kernel puts four actions in four AVX2 lanes; elsewhere `fast` runs the exact kernel.
+  fast_ = config_.kernel == FreeEnergyKernel::fast && num_actions_ == 4 && fast_kernel_available();
   if (!has_map()) {
     // No coordinates: phi(s) = the states at hop distance < L in the state graph (docs/python.md).
     Neighbourhoods phi = hop_neighbourhoods(*context.graph, hops_below(config_.aggregation_radius));
@@ -333,7 +336,10 @@ const SpaceEvaluation& FreeEnergySource::main_evaluation(StateId s, double epsil
   SpaceEvaluation& cached = main_cache_[static_cast<std::size_t>(slot)];
   double& cached_epsilon = main_cache_epsilon_[static_cast<std::size_t>(slot)];
   if (!(cached_epsilon == epsilon)) {  // NaN marks a stale policy part; the widths are current
-    space_policy(nullptr, epsilon, config_, cached);
+    if (fast_)
+      detail::space_policy_fast(nullptr, epsilon, config_, cached);
+    else
+      space_policy(nullptr, epsilon, config_, cached);
     cached_epsilon = epsilon;
   }
   return cached;
@@ -341,6 +347,10 @@ const SpaceEvaluation& FreeEnergySource::main_evaluation(StateId s, double epsil
 
 void FreeEnergySource::aggregation_evaluation(StateId s, const SpaceEvaluation& main, double epsilon,
                                               SpaceEvaluation& out) const noexcept {
+  if (fast_) {
+    NeighbourRows storage;
+    return detail::aggregation_space_fast(neighbour_rows(s, storage), main, epsilon, config_, out);
+  }
   const auto phi = neighbourhood(s);
   std::array<const ActionStats*, 64> rows;
   std::vector<const ActionStats*> many;  // only for neighbourhoods larger than 64 (L > 4)
@@ -355,18 +365,47 @@ void FreeEnergySource::aggregation_evaluation(StateId s, const SpaceEvaluation& 
   evaluate_space({agg.data(), static_cast<std::size_t>(num_actions_)}, &main, epsilon, config_, out);
 }
 
+std::span<const ActionStats* const> FreeEnergySource::neighbour_rows(StateId s, NeighbourRows& rows) const {
+  const auto phi = neighbourhood(s);
+  const ActionStats** begin = rows.inline_rows.data();
+  if (phi.size() > rows.inline_rows.size()) {
+    rows.more.resize(phi.size());
+    begin = rows.more.data();
+  }
+  for (std::size_t k = 0; k < phi.size(); ++k) begin[k] = stats_row(phi[k]);
+  return {begin, phi.size()};
+}
+
+const SpaceEvaluation& FreeEnergySource::evaluate_spaces(StateId s, double epsilon,
+                                                         SpaceEvaluation& aggregation) const noexcept {
+  if (fast_) {
+    // A stale main space is evaluated together with the aggregation space (the fast kernel
+    // overlaps the two); the row pointers are taken after touch(), which may move the rows.
+    const int slot = touch(s);
+    double& cached_epsilon = main_cache_epsilon_[static_cast<std::size_t>(slot)];
+    SpaceEvaluation& cached = main_cache_[static_cast<std::size_t>(slot)];
+    if (!(cached_epsilon == epsilon)) {
+      NeighbourRows storage;
+      detail::both_spaces_fast(neighbour_rows(s, storage), epsilon, config_, cached, aggregation);
+      cached_epsilon = epsilon;
+      return cached;
+    }
+  }
+  const SpaceEvaluation& main = main_evaluation(s, epsilon);
+  aggregation_evaluation(s, main, epsilon, aggregation);
+  return main;
+}
+
 StateEvaluation FreeEnergySource::evaluate(StateId s, double epsilon) const noexcept {
   StateEvaluation e;
-  e.main = main_evaluation(s, epsilon);
-  aggregation_evaluation(s, e.main, epsilon, e.aggregation);
+  e.main = evaluate_spaces(s, epsilon, e.aggregation);
   e.best = e.main.free_energy <= e.aggregation.free_energy + config_.tie_tolerance ? Space::main : Space::aggregation;
   return e;
 }
 
 Space FreeEnergySource::choose(StateId s, double epsilon) const noexcept {
-  const SpaceEvaluation& main = main_evaluation(s, epsilon);
   SpaceEvaluation& agg = scratch_;  // reused: no per-step zeroing of the arrays
-  aggregation_evaluation(s, main, epsilon, agg);
+  const SpaceEvaluation& main = evaluate_spaces(s, epsilon, agg);
   // eq. 29 with the tolerance of docs/specification.md: Main wins near-ties.
   return main.free_energy <= agg.free_energy + config_.tie_tolerance ? Space::main : Space::aggregation;
 }
