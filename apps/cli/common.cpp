@@ -16,6 +16,7 @@
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/large_maps.hpp"
 #include "subgoal/room_generator.hpp"
 
 #ifndef SUBGOAL_VERSION
@@ -73,6 +74,11 @@ std::vector<std::shared_ptr<const GridMap>> load_env_list(const std::string& env
   // the list names built-in rooms.
   std::vector<std::string> generated, builtin;
   for (const auto& item : split_env_items(envs)) {
+    if (is_large_map_name(item)) {  // open:RxC, rooms:RxC:seed=N, open-1e6, ... (large_maps.hpp)
+      std::string name = canonical_room_name(item);
+      if (std::find(generated.begin(), generated.end(), name) == generated.end()) generated.push_back(std::move(name));
+      continue;
+    }
     if (!is_generated_rooms_name(item)) {
       builtin.push_back(item);
       continue;
@@ -94,7 +100,7 @@ std::vector<std::shared_ptr<const GridMap>> load_env_list(const std::string& env
       if (std::find(canonical.begin(), canonical.end(), std::string(room.name)) != canonical.end())
         maps.push_back(std::make_shared<const GridMap>(load_benchmark_room(room.name)));
   }
-  for (const auto& name : generated) maps.push_back(std::make_shared<const GridMap>(load_generated_rooms(name)));
+  for (const auto& name : generated) maps.push_back(std::make_shared<const GridMap>(load_benchmark_room(name)));
   return maps;
 }
 

@@ -16,6 +16,7 @@ subgoal_add_library(core
     src/grid_world.cpp
     src/benchmark_rooms.cpp
     src/room_generator.cpp
+    src/large_maps.cpp
     src/sarsa.cpp
     src/transition_graph.cpp
     src/state_graph.cpp

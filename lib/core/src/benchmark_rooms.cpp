@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include "subgoal/error.hpp"
+#include "subgoal/large_maps.hpp"
 #include "subgoal/room_generator.hpp"
 
 namespace subgoal {
@@ -158,13 +159,16 @@ std::string canonical_room_name(std::string_view name) {
   // Generated maps (room_generator.hpp) are addressed as rooms-v1:seed=N.
   if (is_generated_rooms_name(name))
     return fmt::format("{}:seed={}", generated_rooms_family, generated_rooms_seed(name));
+  // Large maps (large_maps.hpp): open:RxC, rooms:RxC:seed=N and their size aliases.
+  if (is_large_map_name(name)) return canonical_large_map_name(parse_large_map_name(name));
   std::vector<std::string_view> names;
   for (const auto& room : benchmark_rooms()) {
     if (room.name == name || room.alias == name) return std::string(room.name);
     names.push_back(room.name);
   }
-  throw ConfigError("env", fmt::format("unknown environment '{}' (known: {}, or a generated map rooms-v1:seed=N)", name,
-                                       fmt::join(names, ", ")));
+  throw ConfigError("env", fmt::format("unknown environment '{}' (known: {}, a generated map rooms-v1:seed=N, or a "
+                                       "large map open:RxC, rooms:RxC:seed=N, open-1e4..1e6, rooms-1e4..1e6)",
+                                       name, fmt::join(names, ", ")));
 }
 
 std::string open_room_text(int rows, int cols) {
@@ -186,6 +190,7 @@ std::string open_room_text(int rows, int cols) {
 GridMap load_benchmark_room(std::string_view name) {
   const std::string canonical = canonical_room_name(name);
   if (is_generated_rooms_name(canonical)) return load_generated_rooms(canonical);
+  if (is_large_map_name(canonical)) return load_large_map(canonical);
   for (const auto& room : benchmark_rooms())
     if (room.name == canonical) return GridMap::parse(room.text, fmt::format("<built-in {}>", room.name));
   throw ConfigError("env", fmt::format("unknown environment '{}'", name));

@@ -294,15 +294,19 @@ void FreeEnergySource::do_reset() {
   stats_ = std::vector<ActionStats>();
   main_cache_ = std::vector<SpaceEvaluation>();
   main_cache_epsilon_ = std::vector<double>();
+  states_by_count_ = std::vector<std::vector<StateId>>();
+  count_position_ = std::vector<int>();
   current_ = Space::main;
   synced_ = false;
 }
 
 std::size_t FreeEnergySource::memory_bytes() const noexcept {
   const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::size_t by_count = bytes(states_by_count_);
+  for (const auto& states : states_by_count_) by_count += bytes(states);
   return sizeof(*this) + bytes(neighbour_ids_) + bytes(neighbour_offsets_) + bytes(model_changes_) +
          bytes(last_choice_) + bytes(evaluations_) + bytes(slot_) + bytes(stats_) + bytes(main_cache_) +
-         bytes(main_cache_epsilon_);
+         bytes(main_cache_epsilon_) + bytes(count_position_) + by_count;
 }
 
 int FreeEnergySource::touch(StateId s) const {
@@ -312,6 +316,7 @@ int FreeEnergySource::touch(StateId s) const {
     stats_.resize(stats_.size() + static_cast<std::size_t>(num_actions_));
     main_cache_.emplace_back();
     main_cache_epsilon_.push_back(std::numeric_limits<double>::quiet_NaN());
+    count_position_.push_back(-1);
     refresh_main_widths(slot);
   }
   return slot;
@@ -408,10 +413,58 @@ void FreeEnergySource::do_observe(const Transition& t, const QTableView& learner
   main_cache_epsilon_[static_cast<std::size_t>(slot)] = std::numeric_limits<double>::quiet_NaN();
   // eq. 14: count a model change at s' when m*(s') differs from m* stored for s.
   const Space next = choose(t.next_state, learner.epsilon);
-  if (next != current_) model_changes_[t.next_state] += 1.0;
+  if (next != current_) record_model_change(t.next_state);
   current_ = next;
   last_choice_[t.next_state] = static_cast<unsigned char>(next);
   ++evaluations_[t.next_state];
+}
+
+void FreeEnergySource::record_model_change(StateId s) {
+  // s was just evaluated, so it holds a slot. Moves s from the list of its old count to the next.
+  const int slot = slot_[static_cast<std::size_t>(s)];
+  double& mc = model_changes_[static_cast<std::size_t>(s)];
+  const auto count = static_cast<std::size_t>(mc);
+  if (count > 0) {
+    std::vector<StateId>& from = states_by_count_[count];
+    const int position = count_position_[static_cast<std::size_t>(slot)];
+    const StateId last = from.back();
+    from[static_cast<std::size_t>(position)] = last;
+    count_position_[static_cast<std::size_t>(slot_[static_cast<std::size_t>(last)])] = position;
+    from.pop_back();
+  }
+  mc += 1.0;
+  if (states_by_count_.size() <= count + 1) states_by_count_.resize(count + 2);
+  std::vector<StateId>& to = states_by_count_[count + 1];
+  count_position_[static_cast<std::size_t>(slot)] = static_cast<int>(to.size());
+  to.push_back(s);
+}
+
+Detection FreeEnergySource::do_detect() const {
+  if (!has_map()) return default_detection(model_changes_);  // NMS over hops: the dense path
+  // The dense detect_subgoals, reading only the states with MC > 0 (all others score 0): Otsu over
+  // the histogram of counts plus the zeros, NMS over the states above the threshold. The same
+  // levels in the same order as the dense histogram, so the same bits.
+  const PostprocessConfig& post = postprocess();
+  Detection d;
+  std::size_t first_count = 1;  // candidates: the states with MC >= first_count
+  if (post.use_otsu) {
+    std::vector<ValueCount> levels;
+    long long nonzero = 0;
+    for (const auto& states : states_by_count_) nonzero += static_cast<long long>(states.size());
+    if (num_states() > nonzero) levels.push_back({0.0, num_states() - nonzero});
+    for (std::size_t c = 1; c < states_by_count_.size(); ++c)
+      if (!states_by_count_[c].empty())
+        levels.push_back({static_cast<double>(c), static_cast<long long>(states_by_count_[c].size())});
+    d.threshold = otsu_threshold_from_histogram(levels);
+    if (!d.threshold) return d;                                            // a single distinct value: no subgoals
+    first_count = static_cast<std::size_t>(std::floor(*d.threshold)) + 1;  // MC > t
+  }
+  std::vector<StateId> candidates;
+  for (std::size_t c = first_count; c < states_by_count_.size(); ++c)
+    candidates.insert(candidates.end(), states_by_count_[c].begin(), states_by_count_[c].end());
+  d.subgoals =
+      sparse_non_maximum_suppression(model_changes_, d.threshold, candidates, map(), post.nms_radius, post.nms);
+  return d;
 }
 
 std::vector<NamedMap> FreeEnergySource::do_diagnostics() const {

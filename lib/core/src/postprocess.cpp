@@ -4,22 +4,19 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <unordered_set>
 
 #include <fmt/format.h>
 
 #include "subgoal/error.hpp"
+#include "subgoal/grid_map.hpp"
 #include "subgoal/state_graph.hpp"
 
 namespace subgoal {
 namespace {
 
-struct Level {
-  double value;
-  long long count;
-};
-
-std::vector<Level> distinct_levels(std::span<const double> values) {
-  std::vector<Level> levels;
+std::vector<ValueCount> distinct_levels(std::span<const double> values) {
+  std::vector<ValueCount> levels;
   if (values.empty()) return levels;
   std::vector<double> sorted(values.size());
   std::copy(values.begin(), values.end(), sorted.begin());
@@ -31,33 +28,27 @@ std::vector<Level> distinct_levels(std::span<const double> values) {
   return levels;
 }
 
-bool all_integral(std::span<const double> values, double& max_abs) {
-  max_abs = 0.0;
-  for (double v : values) {
-    if (!(std::fabs(v) < 0x1p52) || v != std::floor(v)) return false;
+/// Otsu over distinct levels (sorted increasing, counts >= 1), the one implementation behind
+/// otsu_threshold and otsu_threshold_from_histogram.
+std::optional<double> otsu_over_levels(std::span<const ValueCount> levels) {
+  if (levels.size() < 2) return std::nullopt;
+  long long n = 0;
+  double max_abs = 0.0;
+  bool integral = true;
+  for (const ValueCount& l : levels) {
+    n += l.count;
+    const double v = l.value;
+    if (!(std::fabs(v) < 0x1p52) || v != std::floor(v)) integral = false;
     max_abs = std::max(max_abs, std::fabs(v));
   }
-  return true;
-}
-
-}  // namespace
-
-std::optional<double> otsu_threshold(std::span<const double> values) {
-  for (double v : values)
-    if (!std::isfinite(v)) throw std::invalid_argument("otsu_threshold: non-finite score");
-  const std::vector<Level> levels = distinct_levels(values);
-  if (levels.size() < 2) return std::nullopt;
-  const auto n = static_cast<long long>(values.size());
 
   // Between-class variance up to the constant 1/n^2: (S0 N1 - S1 N0)^2 / (N0 N1).
-  double max_abs = 0.0;
-  const bool integral = all_integral(values, max_abs);
   const long double bound = static_cast<long double>(max_abs) * n * n;  // >= |S0 N1 - S1 N0|
   if (integral && bound * bound * n * n < 0x1p125L) {
     // Exact: compare a^2 / b candidates by cross-multiplication in 128-bit integers.
     __extension__ typedef __int128 i128;
     i128 total = 0;
-    for (const Level& l : levels) total += static_cast<i128>(static_cast<long long>(l.value)) * l.count;
+    for (const ValueCount& l : levels) total += static_cast<i128>(static_cast<long long>(l.value)) * l.count;
     i128 s0 = 0, best_a2 = -1, best_b = 1;
     long long n0 = 0;
     double best_t = levels.front().value;
@@ -78,7 +69,7 @@ std::optional<double> otsu_threshold(std::span<const double> values) {
     return best_t;
   }
   long double total = 0;
-  for (const Level& l : levels) total += static_cast<long double>(l.value) * l.count;
+  for (const ValueCount& l : levels) total += static_cast<long double>(l.value) * l.count;
   long double s0 = 0, best = -1;
   long long n0 = 0;
   double best_t = levels.front().value;
@@ -94,6 +85,25 @@ std::optional<double> otsu_threshold(std::span<const double> values) {
     }
   }
   return best_t;
+}
+
+}  // namespace
+
+std::optional<double> otsu_threshold(std::span<const double> values) {
+  for (double v : values)
+    if (!std::isfinite(v)) throw std::invalid_argument("otsu_threshold: non-finite score");
+  const std::vector<ValueCount> levels = distinct_levels(values);
+  return otsu_over_levels(levels);
+}
+
+std::optional<double> otsu_threshold_from_histogram(std::span<const ValueCount> levels) {
+  for (std::size_t i = 0; i < levels.size(); ++i) {
+    if (!std::isfinite(levels[i].value)) throw std::invalid_argument("otsu_threshold_from_histogram: non-finite value");
+    if (levels[i].count < 1) throw std::invalid_argument("otsu_threshold_from_histogram: a count below 1");
+    if (i > 0 && !(levels[i - 1].value < levels[i].value))
+      throw std::invalid_argument("otsu_threshold_from_histogram: values not strictly increasing");
+  }
+  return otsu_over_levels(levels);
 }
 
 NmsMode parse_nms_mode(std::string_view name) {
@@ -180,6 +190,71 @@ SubgoalList non_maximum_suppression(std::span<const double> scores, const Compac
   });
 }
 
+SubgoalList sparse_non_maximum_suppression(std::span<const double> scores, std::optional<double> threshold,
+                                           std::span<const StateId> candidates, const GridMap& map, int radius,
+                                           NmsMode mode) {
+  if (scores.size() != static_cast<std::size_t>(map.num_states()))
+    throw std::invalid_argument("sparse_non_maximum_suppression: sizes differ");
+  if (radius < 0) throw std::invalid_argument("sparse_non_maximum_suppression: negative radius");
+  const auto score = [&](StateId s) {
+    const double v = scores[static_cast<std::size_t>(s)];
+    return !threshold || v > *threshold ? v : 0.0;  // score = MC * [MC > t]
+  };
+  std::vector<StateId> positive;
+  for (StateId s : candidates) {
+    if (s < 0 || s >= map.num_states()) throw std::invalid_argument("sparse_non_maximum_suppression: bad candidate");
+    if (score(s) > 0.0) positive.push_back(s);
+  }
+  std::sort(positive.begin(), positive.end());
+  positive.erase(std::unique(positive.begin(), positive.end()), positive.end());
+  const int rows = map.rows(), cols = map.cols();
+  // The dense function's window: Chebyshev radius in grid coordinates, walls ignored.
+  const auto for_neighbours = [&](StateId s, auto&& visit) {
+    const Cell c = map.cell(s);
+    const int r0 = std::max(0, c.row - radius), r1 = std::min(rows - 1, c.row + radius);
+    const int c0 = std::max(0, c.col - radius), c1 = std::min(cols - 1, c.col + radius);
+    for (int r = r0; r <= r1; ++r)
+      for (int k = c0; k <= c1; ++k) {
+        const std::optional<StateId> n = map.state_at({r, k});
+        if (n && *n != s && !visit(*n)) return;
+      }
+  };
+  SubgoalList kept;
+  if (mode == NmsMode::local_maximum) {
+    for (StateId s : positive) {
+      const double v = score(s);
+      bool maximum = true;
+      for_neighbours(s, [&](StateId n) {
+        const double w = score(n);
+        if (w > v || (w == v && n < s)) maximum = false;  // as select_maxima
+        return maximum;
+      });
+      if (maximum) kept.push_back(s);
+    }
+    return kept;
+  }
+  // Greedy: by decreasing score, ties by lower id (the dense stable sort over ids).
+  std::sort(positive.begin(), positive.end(), [&](StateId a, StateId b) {
+    const double sa = score(a), sb = score(b);
+    return sa > sb || (sa == sb && a < b);
+  });
+  std::unordered_set<StateId> taken;
+  taken.reserve(positive.size());
+  for (StateId s : positive) {
+    bool free = true;
+    for_neighbours(s, [&](StateId n) {
+      if (taken.count(n)) free = false;
+      return free;
+    });
+    if (free) {
+      taken.insert(s);
+      kept.push_back(s);
+    }
+  }
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
 void PostprocessConfig::validate() const { check_params(*this); }
 
 Detection detect_subgoals(std::span<const double> scores, std::span<const Cell> cells, int rows, int cols,
@@ -194,6 +269,38 @@ Detection detect_subgoals(std::span<const double> scores, std::span<const Cell> 
   std::vector<double> kept(scores.begin(), scores.end());
   for (double& v : kept) v = v > *d.threshold ? v : 0.0;  // score = MC * [MC > t]
   d.subgoals = non_maximum_suppression(kept, cells, rows, cols, config.nms_radius, config.nms);
+  return d;
+}
+
+Detection detect_subgoals_sparse(std::span<const double> scores, std::span<const StateId> nonzero, const GridMap& map,
+                                 const PostprocessConfig& config) {
+  if (scores.size() != static_cast<std::size_t>(map.num_states()))
+    throw std::invalid_argument("detect_subgoals_sparse: sizes differ");
+  Detection d;
+  if (!config.use_otsu) {
+    d.subgoals = sparse_non_maximum_suppression(scores, std::nullopt, nonzero, map, config.nms_radius, config.nms);
+    return d;
+  }
+  std::vector<StateId> listed(nonzero.begin(), nonzero.end());
+  for (StateId s : listed)
+    if (s < 0 || s >= map.num_states()) throw std::invalid_argument("detect_subgoals_sparse: bad state");
+  std::sort(listed.begin(), listed.end());
+  listed.erase(std::unique(listed.begin(), listed.end()), listed.end());
+  std::vector<double> values;
+  values.reserve(listed.size());
+  for (StateId s : listed)
+    if (scores[static_cast<std::size_t>(s)] != 0.0) values.push_back(scores[static_cast<std::size_t>(s)]);
+  // The unlisted states and the listed zeros form one level at 0.
+  const long long zeros = static_cast<long long>(scores.size()) - static_cast<long long>(values.size());
+  std::vector<ValueCount> levels = distinct_levels(values);
+  if (zeros > 0) {
+    const auto at =
+        std::lower_bound(levels.begin(), levels.end(), 0.0, [](const ValueCount& l, double v) { return l.value < v; });
+    levels.insert(at, ValueCount{0.0, zeros});
+  }
+  d.threshold = otsu_threshold_from_histogram(levels);
+  if (!d.threshold) return d;  // a single distinct value: no subgoals
+  d.subgoals = sparse_non_maximum_suppression(scores, d.threshold, listed, map, config.nms_radius, config.nms);
   return d;
 }
 

@@ -22,7 +22,8 @@ struct BenchmarkRoom {
 /// All built-in rooms, in the paper's order.
 const std::vector<BenchmarkRoom>& benchmark_rooms();
 /// The map of a built-in room by versioned name or alias, or of a generated map by its address
-/// `rooms-v1:seed=N` (room_generator.hpp). Throws ConfigError("env", ...) listing the valid names
+/// `rooms-v1:seed=N` (room_generator.hpp), or of a large map (`open:RxC`, `rooms:RxC:seed=N`, `open-1e6`, ...;
+/// large_maps.hpp). Throws ConfigError("env", ...) listing the valid names
 /// when unknown.
 GridMap load_benchmark_room(std::string_view name);
 /// The text of an open `rows` x `cols` room with walls around it, start at the top-left free cell
@@ -30,7 +31,8 @@ GridMap load_benchmark_room(std::string_view name);
 /// Throws ConfigError unless rows, cols >= 1 and rows * cols >= 2.
 std::string open_room_text(int rows, int cols);
 /// Resolves an alias to the versioned name (returns `name` itself when already versioned; a
-/// generated map's address in its canonical form `rooms-v1:seed=N`). Throws ConfigError when unknown.
+/// generated map's address in its canonical form `rooms-v1:seed=N`, a large map's as `open:RxC` or
+/// `rooms:RxC:seed=N`). Throws ConfigError when unknown.
 std::string canonical_room_name(std::string_view name);
 
 }  // namespace subgoal

@@ -130,6 +130,8 @@ class FreeEnergySource final : public SubgoalSource {
   void do_begin_episode(StateId start, const QTableView& learner) override;
   void do_observe(const Transition& t, const QTableView& learner) override;
   std::span<const double> do_scores() const override { return model_changes_; }
+  Detection do_detect() const override;
+  void record_model_change(StateId s);
   std::vector<NamedMap> do_diagnostics() const override;
   Sarsa::Behaviour do_behaviour_policy() const override {
     return [this](StateId s, const QTableView& learner, Rng& rng) { return sample_action(s, learner, rng); };
@@ -165,9 +167,14 @@ class FreeEnergySource final : public SubgoalSource {
   // it was computed with (NaN: stale, recomputed when s is next evaluated). Per slot.
   mutable std::vector<SpaceEvaluation> main_cache_;
   mutable std::vector<double> main_cache_epsilon_;
-  mutable SpaceEvaluation scratch_;  // the aggregation space of the last choose()
-  Space current_ = Space::main;      // m* of the agent's current state
-  bool synced_ = false;              // Q mirrored from the learner since the last reset
+  // The histogram of MC for the end-of-episode post-processing, kept as the counts change so that
+  // it costs O(what changed), not O(states): states_by_count_[c] lists the states with MC(s) = c
+  // (c >= 1, in no order); count_position_[slot] is the state's index in its list.
+  std::vector<std::vector<StateId>> states_by_count_;
+  mutable std::vector<int> count_position_;  // per slot
+  mutable SpaceEvaluation scratch_;          // the aggregation space of the last choose()
+  Space current_ = Space::main;              // m* of the agent's current state
+  bool synced_ = false;                      // Q mirrored from the learner since the last reset
 };
 
 }  // namespace subgoal

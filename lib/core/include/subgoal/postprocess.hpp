@@ -21,6 +21,18 @@ namespace subgoal {
 /// Complexity O(n log n).
 std::optional<double> otsu_threshold(std::span<const double> values);
 
+/// One distinct value of a score map and how many states hold it.
+struct ValueCount {
+  double value = 0.0;
+  long long count = 0;
+};
+
+/// Otsu's threshold from a histogram of distinct values (strictly increasing, counts >= 1):
+/// bit-identical to otsu_threshold over the multiset the histogram describes (the same
+/// arithmetic runs over the same levels), in O(levels) instead of O(n log n). Throws
+/// std::invalid_argument for a non-finite value, a count below 1 or unsorted values.
+std::optional<double> otsu_threshold_from_histogram(std::span<const ValueCount> levels);
+
 /// How NMS treats neighbours.
 enum class NmsMode {
   /// The literal local-maximum test: a cell is kept when its score is positive and no cell within
@@ -44,6 +56,17 @@ SubgoalList non_maximum_suppression(std::span<const double> scores, std::span<co
                                     int radius, NmsMode mode = NmsMode::local_maximum);
 
 struct CompactGraph;
+class GridMap;
+
+/// Non-maximum suppression over a sparse score map on a grid map (the cost proportional to what
+/// changed, not to the map): the score of state s is `scores[s]`, or `scores[s] > *threshold ?
+/// scores[s] : 0` when a threshold is given (Otsu's MC * [MC > t]). `candidates` must contain every
+/// state whose score is positive (other states may be listed too, in any order, repeated or not).
+/// The result equals non_maximum_suppression over the dense thresholded array with the map's cells
+/// (neighbourhood = Chebyshev radius, walls ignored). Complexity O(k log k + k r^2) for k candidates.
+SubgoalList sparse_non_maximum_suppression(std::span<const double> scores, std::optional<double> threshold,
+                                           std::span<const StateId> candidates, const GridMap& map, int radius,
+                                           NmsMode mode = NmsMode::local_maximum);
 
 /// Non-maximum suppression over a state graph (environments without grid coordinates, see
 /// state_graph.hpp): the neighbours of s are the states within `radius` hops of s in `graph`,
@@ -79,6 +102,12 @@ struct Detection {
 /// Otsu (scores <= t become 0) then NMS. With fewer than two distinct values: no subgoals.
 Detection detect_subgoals(std::span<const double> scores, std::span<const Cell> cells, int rows, int cols,
                           const PostprocessConfig& config);
+/// The same as detect_subgoals on the map's cells, reading only the states in `nonzero` (every state
+/// whose score is not 0 must be listed; others may be, repeated or not): Otsu over the listed values
+/// plus a count of zeros, NMS over the listed states above the threshold. Bit-identical to the dense
+/// function (a zero level reads +0.0). Complexity O(k log k + k r^2) for k listed states.
+Detection detect_subgoals_sparse(std::span<const double> scores, std::span<const StateId> nonzero, const GridMap& map,
+                                 const PostprocessConfig& config);
 /// The same on a state graph: `nms-radius` counts hops.
 Detection detect_subgoals(std::span<const double> scores, const CompactGraph& graph, const PostprocessConfig& config);
 
