@@ -1,14 +1,18 @@
 // Per-step cost of the core: plain SARSA, SARSA with the free-energy source, and the per-episode
-// Otsu + NMS post-processing. Run: build/apps/bench_core --benchmark_min_time=1
+// Otsu + NMS post-processing; the large-map bar (docs/performance.md, "Large maps"): a 10^6-state
+// open map against four-rooms, side by side. Run: build/apps/bench_core --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/episode.hpp"
 #include "subgoal/experiment.hpp"
 #include "subgoal/free_energy.hpp"
+#include "subgoal/large_maps.hpp"
 #include "subgoal/postprocess.hpp"
 
 namespace {
@@ -106,6 +110,90 @@ void BM_OtsuAndNms(benchmark::State& state) {
   state.SetLabel(map->name());
 }
 BENCHMARK(BM_OtsuAndNms)->Arg(0)->Arg(1);
+
+// The large-map bar: fresh runs of 5 episodes (the map's cap, 500 steps for both maps) on
+// four-rooms, the 10^6-state open and rooms maps, and the open maps of 10^4 and 10^5 states.
+const char* scale_map_name(int index) {
+  constexpr const char* names[] = {"four-rooms-v1", "open-1e6", "rooms-1e6", "open-1e4", "open-1e5"};
+  return names[index];
+}
+std::shared_ptr<const GridMap> scale_map(int index) {
+  static std::vector<std::shared_ptr<const GridMap>> maps(5);  // built once: 10^6-cell parses
+  auto& m = maps[static_cast<std::size_t>(index)];
+  if (!m) m = std::make_shared<const GridMap>(load_benchmark_room(scale_map_name(index)));
+  return m;
+}
+constexpr int scale_episodes = 5;
+
+void BM_ScaleFreeEnergySteps(benchmark::State& state) {
+  // Per-step cost of SARSA + the free-energy source over fresh 5-episode runs; construction and
+  // post-processing are outside the timing.
+  const auto map = scale_map(static_cast<int>(state.range(0)));
+  const GridWorld env(map);
+  long long steps = 0;
+  std::uint64_t seed = 1;
+  std::size_t source_bytes = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto learner = std::make_unique<Sarsa>(env.num_states(), env.num_actions());
+    auto source = std::make_unique<FreeEnergySource>(SourceContext{map, env.num_actions(), 1});
+    FreeEnergySteps observer{source.get()};
+    Rng rng(seed++);
+    state.ResumeTiming();
+    for (int episode = 0; episode < scale_episodes; ++episode)
+      steps += run_episode(env, *learner, rng, map->episode_cap(), observer).steps;
+    state.PauseTiming();
+    source_bytes = source->memory_bytes();
+    learner.reset();
+    source.reset();
+    state.ResumeTiming();
+  }
+  state.SetItemsProcessed(steps);
+  state.counters["source_bytes_per_state"] = static_cast<double>(source_bytes) / map->num_states();
+  state.counters["states"] = map->num_states();
+  state.SetLabel(map->name());
+}
+BENCHMARK(BM_ScaleFreeEnergySteps)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+void BM_ScalePostprocess(benchmark::State& state) {
+  // The source's end-of-episode post-processing (Otsu + NMS, sparse over the states that changed)
+  // after a 5-episode run: one iteration is one end_episode().
+  const auto map = scale_map(static_cast<int>(state.range(0)));
+  const GridWorld env(map);
+  Sarsa learner(env.num_states(), env.num_actions());
+  FreeEnergySource source(SourceContext{map, env.num_actions(), 1});
+  FreeEnergySteps observer{&source};
+  Rng rng(1);
+  for (int episode = 0; episode < scale_episodes; ++episode)
+    run_episode(env, learner, rng, map->episode_cap(), observer);
+  for (auto _ : state) {
+    source.end_episode();
+    benchmark::DoNotOptimize(source.subgoals().data());
+  }
+  state.counters["subgoals"] = static_cast<double>(source.subgoals().size());
+  state.counters["changed_states"] = static_cast<double>(
+      std::count_if(source.scores().begin(), source.scores().end(), [](double v) { return v > 0; }));
+  state.SetLabel(map->name());
+}
+BENCHMARK(BM_ScalePostprocess)->DenseRange(0, 4);
+
+void BM_ScalePostprocessDense(benchmark::State& state) {
+  // The same scores through the dense detect_subgoals (what every episode cost before): O(states).
+  const auto map = scale_map(static_cast<int>(state.range(0)));
+  const GridWorld env(map);
+  Sarsa learner(env.num_states(), env.num_actions());
+  FreeEnergySource source(SourceContext{map, env.num_actions(), 1});
+  FreeEnergySteps observer{&source};
+  Rng rng(1);
+  for (int episode = 0; episode < scale_episodes; ++episode)
+    run_episode(env, learner, rng, map->episode_cap(), observer);
+  for (auto _ : state) {
+    Detection d = detect_subgoals(source.scores(), map->cells(), map->rows(), map->cols(), source.config().postprocess);
+    benchmark::DoNotOptimize(d);
+  }
+  state.SetLabel(map->name());
+}
+BENCHMARK(BM_ScalePostprocessDense)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

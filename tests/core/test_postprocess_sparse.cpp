@@ -191,3 +191,20 @@ TEST_CASE("free-energy source: the incremental histogram gives the dense detecti
   CHECK(compared == 5 * 4 * 12);
   CHECK(non_empty > compared / 2);
 }
+
+TEST_CASE("QTableView::known_zero: only a fresh table whose initial Q is +0") {
+  // The free-energy source skips mirroring such a table (an O(states) pass): the flag must never
+  // claim zeros that are not there.
+  Sarsa fresh(10, 4);
+  CHECK(fresh.view().known_zero);
+  SarsaConfig five;
+  five.initial_q = 5.0;
+  CHECK_FALSE(Sarsa(10, 4, five).view().known_zero);
+  SarsaConfig negative_zero;
+  negative_zero.initial_q = -0.0;
+  CHECK_FALSE(Sarsa(10, 4, negative_zero).view().known_zero);
+  fresh.begin_episode(0);
+  fresh.learn(Transition{0, 1, -1.0, 2, false, false}, 0);
+  CHECK_FALSE(fresh.view().known_zero);
+  CHECK_FALSE(QTableView{}.known_zero);  // a view built by hand (Python, tests) claims nothing
+}

@@ -381,8 +381,10 @@ void FreeEnergySource::do_begin_episode(StateId start, const QTableView& learner
   // on every change of Q arrives through observe().
   if (!synced_ && learner.values && learner.num_states == num_states() && learner.num_actions == num_actions_) {
     // Only states whose initial Q is not +0 (or that hold a row already) need a row: the others
-    // read as zeros, which is what copying their +0 values would give.
-    for (StateId s = 0; s < num_states(); ++s) {
+    // read as zeros, which is what copying their +0 values would give. A table known to be all +0
+    // needs no pass at all (on a large map the pass would cost more than a short run's steps); the
+    // rows held already have Q = +0 then, so copying would change nothing.
+    for (StateId s = 0; s < (learner.known_zero ? 0 : num_states()); ++s) {
       const double* values = learner.values + static_cast<std::ptrdiff_t>(s) * num_actions_;
       bool zero = slot_[static_cast<std::size_t>(s)] < 0;
       for (int a = 0; a < num_actions_ && zero; ++a) zero = std::bit_cast<std::uint64_t>(values[a]) == 0;

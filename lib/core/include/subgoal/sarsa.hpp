@@ -2,6 +2,8 @@
 /// \file sarsa.hpp
 /// Tabular SARSA with epsilon-greedy behaviour and the schedule presets of docs/specification.md.
 
+#include <bit>
+#include <cstdint>
 #include <functional>
 #include <span>
 #include <string>
@@ -49,6 +51,9 @@ struct QTableView {
   int num_states = 0;
   int num_actions = 0;
   double epsilon = 0.0;  ///< the behaviour policy's current epsilon
+  /// Every value is known to be +0 (a fresh table whose initial Q is +0), so a reader that mirrors
+  /// the table can skip scanning it (an O(states) pass on a large map). False when unknown.
+  bool known_zero = false;
   double q(StateId s, ActionId a) const noexcept { return values[s * num_actions + a]; }
   std::span<const double> row(StateId s) const noexcept {
     return {values + s * num_actions, static_cast<std::size_t>(num_actions)};
@@ -83,7 +88,10 @@ class Sarsa {
   /// Replaces epsilon-greedy action choice, e.g. by sampling from the free-energy policy pi*.
   void set_behaviour(Behaviour behaviour) { behaviour_ = std::move(behaviour); }
 
-  QTableView view() const noexcept { return {q_.data(), num_states_, num_actions_, epsilon_}; }
+  QTableView view() const noexcept {
+    return {q_.data(), num_states_, num_actions_, epsilon_,
+            updates_ == 0 && std::bit_cast<std::uint64_t>(config_.initial_q) == 0};
+  }
   double q(StateId s, ActionId a) const noexcept { return q_[s * num_actions_ + a]; }
   int num_states() const noexcept { return num_states_; }
   int num_actions() const noexcept { return num_actions_; }
