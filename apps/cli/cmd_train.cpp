@@ -56,13 +56,13 @@ struct TrainOptions {
   int k = 25;
   std::string policy = "learned";
   // learner
-  double discount = 0.99;
+  double discount = 0.9;
   double learning_rate = 0.5;
   double learning_rate_decay = 0.0;
   double epsilon = 0.3;
   double epsilon_decay = 0.02;
   double min_epsilon = 0.01;
-  double initial_q = 0.0;
+  std::string initial_q = "pessimistic";  // a number or "pessimistic" (step-reward / (1 - discount))
   // tasks
   int transfer = 2;
   std::string transfer_goals;
@@ -137,12 +137,24 @@ void apply_preset(TrainOptions& o, const CLI::App& sub) {
   if (unset("--epsilon")) o.epsilon = sch.epsilon0;
   if (unset("--epsilon-decay")) o.epsilon_decay = sch.epsilon_decay;
   if (unset("--min-epsilon")) o.min_epsilon = sch.min_epsilon;
-  if (unset("--initial-q")) o.initial_q = p.learner.sarsa.initial_q;
+  if (unset("--initial-q")) o.initial_q = fmt::format("{}", p.learner.sarsa.initial_q);
   if (unset("--no-detection-task")) o.no_detection_task = !p.detection_task;
   if (unset("--transfer-goals") && unset("--goal-sweep")) {
     o.transfer_goals.clear();
     for (Cell c : p.transfer_goals)
       o.transfer_goals += fmt::format("{}{},{}", o.transfer_goals.empty() ? "" : ";", c.row, c.col);
+  }
+}
+
+/// `--initial-q` other than "pessimistic": one finite number.
+double parse_initial_q(const std::string& text) {
+  const std::string allowed = "allowed: pessimistic, or one number in [-1e12, 1e12]";
+  if (text.find(',') != std::string::npos)
+    throw ConfigError("initial-q", fmt::format("'{}' is a list ({})", escape_for_message(text), allowed));
+  try {
+    return parse_real_list("initial-q", text, -1e12, 1e12).front();
+  } catch (const ConfigError&) {
+    throw ConfigError("initial-q", fmt::format("'{}' is not allowed ({})", escape_for_message(text), allowed));
   }
 }
 
@@ -201,7 +213,8 @@ int run_train(const TrainOptions& o, Streams& io) {
   config.build.nearest_k = o.k;
   config.policy = parse_policy_mode(o.policy);
   config.learner.sarsa.discount = o.discount;
-  config.learner.sarsa.initial_q = o.initial_q;
+  config.initial_values = o.initial_q == "pessimistic" ? InitialValues::pessimistic : InitialValues::given;
+  if (config.initial_values == InitialValues::given) config.learner.sarsa.initial_q = parse_initial_q(o.initial_q);
   config.learner.sarsa.schedule.learning_rate0 = o.learning_rate;
   config.learner.sarsa.schedule.learning_rate_decay = o.learning_rate_decay;
   config.learner.sarsa.schedule.epsilon0 = o.epsilon;
@@ -308,7 +321,8 @@ int run_train(const TrainOptions& o, Streams& io) {
         {"replay_passes", config.learner.option_policy.replay_passes}}},
       {"learner",
        {{"discount", config.learner.sarsa.discount},
-        {"initial_q", config.learner.sarsa.initial_q},
+        {"initial_q", config.initial_q()},
+        {"initial_q_from", config.initial_values == InitialValues::pessimistic ? "pessimistic" : "given"},
         {"learning_rate0", sch.learning_rate0},
         {"learning_rate_decay", sch.learning_rate_decay},
         {"epsilon0", sch.epsilon0},
@@ -342,8 +356,9 @@ int run_train(const TrainOptions& o, Streams& io) {
     figures::Figure figure;
   };
   std::vector<SweepMap> sweep_maps;
-  std::vector<std::vector<std::string>> sweep_csv = {
-      {"env", "options_from", "learner", "goals", "beats", "share", "share_lo", "share_hi", "median_ratio"}};
+  std::vector<std::vector<std::string>> sweep_csv = {{"env", "options_from", "learner", "goals", "beats", "share",
+                                                      "share_lo", "share_hi", "median_ratio", "geomean_ratio",
+                                                      "geomean_ratio_lo", "geomean_ratio_hi"}};
   Report report;
   report.title = fmt::format("subgoal train: {} room(s), learners {}", maps.size(), o.learners);
   report.paragraphs = {
@@ -415,17 +430,20 @@ int run_train(const TrainOptions& o, Streams& io) {
     if (sweep >= 0) {
       // The goal sweep's summary replaces the per-task table (one row per goal would be unreadable).
       const std::vector<GoalSweepRow> summary = summarize_goal_sweep(r, learners);
-      std::vector<std::vector<std::string>> sweep_rows = {
-          {"options from", "learner", "goals", "beat primitives", "share [95% Wilson]", "median ratio"}};
+      std::vector<std::vector<std::string>> sweep_rows = {{"options from", "learner", "goals", "beat primitives",
+                                                           "share [95% Wilson]", "median ratio",
+                                                           "geo-mean ratio [95%]"}};
       ej["goal_sweep"] = nlohmann::json::array();
       for (const GoalSweepRow& row : summary) {
         const std::string learner(learner_name(row.learner));
         sweep_rows.push_back({row.options_from, learner, std::to_string(row.goals), std::to_string(row.beats),
-                              interval_text(row.share, 2), fmt::format("{:.3f}", row.median_ratio)});
+                              interval_text(row.share, 2), fmt::format("{:.3f}", row.median_ratio),
+                              interval_text(row.geomean_ratio, 3)});
         sweep_csv.push_back({r.map_name, row.options_from, learner, std::to_string(row.goals),
                              std::to_string(row.beats), fmt::format("{:.6g}", row.share.mean),
                              fmt::format("{:.6g}", row.share.lo), fmt::format("{:.6g}", row.share.hi),
-                             fmt::format("{:.6g}", row.median_ratio)});
+                             fmt::format("{:.6g}", row.median_ratio), fmt::format("{:.6g}", row.geomean_ratio.mean),
+                             fmt::format("{:.6g}", row.geomean_ratio.lo), fmt::format("{:.6g}", row.geomean_ratio.hi)});
         nlohmann::json ratios = nlohmann::json::array();
         for (double v : row.ratio) ratios.push_back(number(v));
         ej["goal_sweep"].push_back({{"options_from", row.options_from},
@@ -434,6 +452,7 @@ int run_train(const TrainOptions& o, Streams& io) {
                                     {"beats", row.beats},
                                     {"share", interval_json(row.share)},
                                     {"median_ratio", number(row.median_ratio)},
+                                    {"geomean_ratio", interval_json(row.geomean_ratio)},
                                     {"ratio", ratios}});
         // log2 of the ratio per goal cell (0 = as fast as primitives, -1 = twice as fast; NaN = not a goal
         // of the sweep): on a log scale a halving and a doubling look alike.
@@ -461,6 +480,22 @@ int run_train(const TrainOptions& o, Streams& io) {
       curve_figures.emplace_back();
       continue;
     }
+    // On average over this room's tasks: the goal sweep's summary, which is defined for any task list.
+    const std::vector<GoalSweepRow> versus = summarize_goal_sweep(r, learners);
+    std::vector<std::vector<std::string>> versus_rows = {
+        {"options from", "learner", "tasks", "faster", "geo-mean ratio [95%]", "median ratio"}};
+    ej["versus_primitives"] = nlohmann::json::array();
+    for (const GoalSweepRow& row : versus) {
+      const std::string learner(learner_name(row.learner));
+      versus_rows.push_back({row.options_from, learner, std::to_string(row.goals), std::to_string(row.beats),
+                             interval_text(row.geomean_ratio, 3), fmt::format("{:.3f}", row.median_ratio)});
+      ej["versus_primitives"].push_back({{"options_from", row.options_from},
+                                         {"learner", learner},
+                                         {"tasks", row.goals},
+                                         {"faster", row.beats},
+                                         {"geomean_ratio", interval_json(row.geomean_ratio)},
+                                         {"median_ratio", number(row.median_ratio)}});
+    }
     doc["envs"].push_back(ej);
     table += fmt::format("{}: {} runs x {} episodes, learners {}, option policies {}, initiation {}\n", r.map_name,
                          config.runs, config.episodes, o.learners, o.policy, o.initiation);
@@ -468,10 +503,21 @@ int run_train(const TrainOptions& o, Streams& io) {
       table += fmt::format("  task {}: goal ({},{}), optimal expected steps {:.2f}\n", t.name, t.goal.row, t.goal.col,
                            t.optimal_steps);
     table += format_table(rows) + "\n";
+    table += fmt::format(
+        "{}: versus primitives over the {} tasks (ratio = steps per episode with the options / with "
+        "primitives; faster = non-overlapping intervals)\n",
+        r.map_name, r.tasks.size());
+    table += format_table(versus_rows) + "\n";
     report.tables.push_back({fmt::format("room-{}", m),
                              r.map_name,
                              rows.front(),
                              std::vector<std::vector<std::string>>(rows.begin() + 1, rows.end()),
+                             "options from",
+                             {}});
+    report.tables.push_back({fmt::format("versus-{}", m),
+                             r.map_name + " versus primitives",
+                             versus_rows.front(),
+                             std::vector<std::vector<std::string>>(versus_rows.begin() + 1, versus_rows.end()),
                              "options from",
                              {}});
 
@@ -591,7 +637,10 @@ Command make_train_command() {
         sub.add_option("--epsilon-decay", o->epsilon_decay, "per-episode exponential decay rate of epsilon")
             ->capture_default_str();
         sub.add_option("--min-epsilon", o->min_epsilon, "floor of epsilon, in [0, 1]")->capture_default_str();
-        sub.add_option("--initial-q", o->initial_q, "initial Q of every (state, option)")->capture_default_str();
+        sub.add_option("--initial-q", o->initial_q,
+                       "initial Q of every (state, option): a number, or pessimistic = step-reward / (1 - discount), "
+                       "the return of never reaching the goal")
+            ->capture_default_str();
         sub.add_option("--transfer", o->transfer, "number of automatic transfer goals, in [0, 3]")
             ->capture_default_str();
         sub.add_option("--transfer-goals", o->transfer_goals,

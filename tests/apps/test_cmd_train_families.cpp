@@ -72,3 +72,42 @@ TEST_CASE("train --preset / --goal-sweep: bad values are usage errors") {
   CHECK(both.code == 2);
   CHECK(both.err.find("goal-sweep") != std::string::npos);
 }
+
+TEST_CASE("train defaults: pessimistic initial values, a versus-primitives summary; --initial-q checked first") {
+  const auto dir = fresh_dir("train-defaults");
+  const auto r = run_cli({"train", "--sources", "none", "--runs", "2", "--episodes", "3", "--window", "2",
+                          "--figure-format", "svg", "--no-progress", "--out", dir.string()});
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const nlohmann::json doc = read_json(dir / "results.json");
+  const nlohmann::json& learner = doc["config"]["learner"];
+  CHECK(learner["discount"] == 0.9);
+  CHECK(learner["initial_q"].get<double>() == doctest::Approx(-10.0).epsilon(1e-14));  // -1 / (1 - 0.9)
+  CHECK(learner["initial_q_from"] == "pessimistic");
+  const nlohmann::json& versus = doc["envs"][0]["versus_primitives"];
+  REQUIRE(versus.size() == 1);
+  CHECK(versus[0]["options_from"] == "ground-truth");
+  CHECK(versus[0]["tasks"] == 3);
+  CHECK(versus[0]["geomean_ratio"]["n"] == 3);
+  CHECK(r.out.find("versus primitives over the 3 tasks") != std::string::npos);
+
+  const auto given = run_cli({"train", "--sources", "none", "--runs", "1", "--episodes", "2", "--window", "1",
+                              "--initial-q", "-2.5", "--format", "json", "--no-progress"});
+  REQUIRE_MESSAGE(given.code == 0, given.err);
+  const nlohmann::json g = nlohmann::json::parse(given.out);
+  CHECK(g["config"]["learner"]["initial_q"] == -2.5);
+  CHECK(g["config"]["learner"]["initial_q_from"] == "given");
+
+  for (const char* bad : {"abc", "1,2", "nan", "", "1e13"}) {
+    CAPTURE(bad);
+    const auto e = run_cli({"train", "--initial-q", bad, "--no-progress"});
+    CHECK(e.code == 2);
+    CHECK(e.err.find("initial-q") != std::string::npos);
+    CHECK(e.out.empty());
+  }
+  const auto infinite = run_cli({"train", "--discount", "1", "--no-progress"});
+  CHECK(infinite.code == 2);
+  CHECK(infinite.err.find("pessimistic is infinite with discount 1") != std::string::npos);
+  CHECK(run_cli({"train", "--discount", "1", "--step-reward", "0", "--runs", "1", "--episodes", "2", "--window", "1",
+                 "--sources", "none", "--format", "csv", "--no-progress"})
+            .code == 0);
+}

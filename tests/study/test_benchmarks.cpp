@@ -112,11 +112,86 @@ TEST_CASE("goal sweep summary by hand: beat, Wilson share, median ratio") {
   CHECK(rows[0].share.hi == doctest::Approx(centre + half).epsilon(1e-6));
   CHECK(rows[0].median_ratio == doctest::Approx(0.8));
   CHECK(rows[0].ratio == std::vector<double>{0.5, 0.8, 2.0});
+  // Geometric mean (0.5 * 0.8 * 2)^(1/3) = 0.8^(1/3); interval exp(mean ln +- t(0.975; 2) s / sqrt 3).
+  const double logs[3] = {std::log(0.5), std::log(0.8), std::log(2.0)};
+  const double mean_log = (logs[0] + logs[1] + logs[2]) / 3;
+  double ss = 0;
+  for (double l : logs) ss += (l - mean_log) * (l - mean_log);
+  const double half_log = 4.302652729911275 * std::sqrt(ss / 2) / std::sqrt(3.0);
+  CHECK(rows[0].geomean_ratio.mean == doctest::Approx(std::cbrt(0.8)));
+  CHECK(rows[0].geomean_ratio.lo == doctest::Approx(std::exp(mean_log - half_log)));
+  CHECK(rows[0].geomean_ratio.hi == doctest::Approx(std::exp(mean_log + half_log)));
+  CHECK(rows[0].geomean_ratio.n == 3);
   r.configurations = {"ground-truth"};
   CHECK_THROWS_AS(summarize_goal_sweep(r, learners), Error);
 }
 
+TEST_CASE("pessimistic initial values: the return of never reaching the goal, a fixed point of the backup") {
+  GridWorldConfig world;  // -1 per step
+  const double v = pessimistic_initial_q(world, 0.9);
+  CHECK(v == doctest::Approx(-10.0).epsilon(1e-14));
+  CHECK(world.step_reward + 0.9 * v == v);  // bit for bit: a visited action stays tied with the untried ones
+  for (double discount : {0.0, 0.5, 0.95, 0.99, 0.999}) {
+    const double w = pessimistic_initial_q(world, discount);
+    CAPTURE(discount);
+    CHECK(w == doctest::Approx(-1.0 / (1.0 - discount)).epsilon(1e-12));
+    CHECK(world.step_reward + discount * w == w);
+  }
+  world.step_reward = 0.0;  // the 1999 rewards: zero, whatever the discount
+  CHECK(pessimistic_initial_q(world, 1.0) == 0.0);
+  world.step_reward = -1.0;
+  CHECK_THROWS_AS(pessimistic_initial_q(world, 1.0), ConfigError);  // infinite
+  CHECK_THROWS_AS(pessimistic_initial_q(world, 1.5), ConfigError);
+  CHECK_THROWS_AS(pessimistic_initial_q(world, std::nan("")), ConfigError);
+  // The library's default training learner uses it for the default world.
+  const OptionLearnerConfig defaults = default_training_learner();
+  CHECK(defaults.sarsa.discount == 0.9);
+  CHECK(defaults.sarsa.initial_q == pessimistic_initial_q(GridWorldConfig{}, 0.9));
+  // A downstream configuration applies the rule to its own world and gamma.
+  DownstreamConfig c;
+  CHECK(c.initial_values == InitialValues::pessimistic);
+  c.world.step_reward = -2.0;
+  c.learner.sarsa.discount = 0.5;
+  CHECK(c.initial_q() == -4.0);
+  c.world.step_reward = 0.0;
+  CHECK(c.initial_q() == 0.0);
+  c.initial_values = InitialValues::given;
+  c.learner.sarsa.initial_q = 3.0;
+  CHECK(c.initial_q() == 3.0);
+  CHECK(sutton_1999_config().initial_values == InitialValues::given);
+  CHECK(sutton_1999_config().initial_q() == 0.0);
+}
+
+TEST_CASE("default training setting: ground-truth options beat primitives on four-rooms' default tasks (10 runs)") {
+  SourceRegistry registry;
+  register_core_sources(registry);
+  DownstreamConfig c;  // the defaults of `subgoal train`: detection task + 2 transfer goals
+  const DownstreamResult r = run_downstream(load_benchmark_room("four-rooms"), registry, c);
+  REQUIRE(r.tasks.size() == 3);
+  const std::vector<GoalSweepRow> rows = summarize_goal_sweep(r, c.learners);
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0].options_from == "ground-truth");
+  MESSAGE("ground truth faster at ", rows[0].beats, " of 3 tasks, geometric mean ratio ", rows[0].geomean_ratio.mean);
+  CHECK(rows[0].beats >= 2);  // non-overlapping 95% intervals at two of the three tasks
+  for (double ratio : rows[0].ratio) CHECK(ratio < 1.0);
+}
+
 TEST_SUITE("slow") {
+  TEST_CASE("default training setting: ground-truth options beat primitives on average over every goal (goal sweep)") {
+    SourceRegistry registry;
+    register_core_sources(registry);
+    const GridMap map = load_benchmark_room("four-rooms");
+    DownstreamConfig c;
+    c.detection_task = true;
+    c.transfer_goals = goal_sweep_goals(map, 0, c.seed);
+    const DownstreamResult r = run_downstream(map, registry, c);
+    const std::vector<GoalSweepRow> rows = summarize_goal_sweep(r, c.learners);
+    REQUIRE(rows.size() == 1);
+    MESSAGE("ground truth beats primitives at ", rows[0].beats, " of ", rows[0].goals, " goals, geometric mean ratio ",
+            rows[0].geomean_ratio.mean, " [", rows[0].geomean_ratio.lo, ", ", rows[0].geomean_ratio.hi, "]");
+    CHECK(rows[0].share.mean >= 0.4);       // the bar of the 1999 construction
+    CHECK(rows[0].geomean_ratio.hi < 1.0);  // faster on average, the whole interval below 1
+  }
   TEST_CASE("sutton-1999 benchmark: hallway options learn G1 and G2 faster than primitives (30 runs)") {
     SourceRegistry registry;
     register_core_sources(registry);

@@ -181,10 +181,15 @@ TEST_SUITE("slow") {
     CHECK(fe.mean > primitives.mean);
   }
 
-  TEST_CASE("dense reward, default learner: ground-truth options do not speed up the corner transfer tasks") {
+  TEST_CASE(
+      "dense reward, optimistic learner (the earlier defaults): ground-truth options do not speed up the corner "
+      "transfer tasks") {
     SourceRegistry registry;
     register_core_sources(registry);
     DownstreamConfig c;
+    c.learner.sarsa.discount = 0.99;  // gamma 0.99 and Q = 0 under -1 per step: optimism directs exploration
+    c.initial_values = InitialValues::given;
+    c.learner.sarsa.initial_q = 0.0;
     c.runs = 10;
     c.episodes = 200;
     c.detection_task = false;

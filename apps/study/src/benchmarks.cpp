@@ -27,7 +27,8 @@ DownstreamConfig sutton_1999_config() {
   config.build.initiation = InitiationKind::region;
   config.policy = PolicyMode::planned;
   config.learner.sarsa.discount = 0.9;
-  config.learner.sarsa.initial_q = 0.0;
+  config.learner.sarsa.initial_q = 0.0;  // the paper's; also the pessimistic value of 0 per step
+  config.initial_values = InitialValues::given;
   config.learner.sarsa.schedule.epsilon0 = 0.1;
   config.learner.sarsa.schedule.epsilon_decay = 0.0;
   config.learner.sarsa.schedule.min_epsilon = 0.0;
@@ -95,6 +96,10 @@ std::vector<GoalSweepRow> summarize_goal_sweep(const DownstreamResult& result, s
       const std::size_t m = sorted.size();
       row.median_ratio =
           m == 0 ? std::nan("") : (m % 2 == 1 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]));
+      std::vector<double> logs;
+      for (double v : row.ratio) logs.push_back(v > 0.0 && std::isfinite(v) ? std::log(v) : std::nan(""));
+      const Interval log_mean = mean_interval(logs);
+      row.geomean_ratio = {std::exp(log_mean.mean), std::exp(log_mean.lo), std::exp(log_mean.hi), log_mean.n};
       rows.push_back(std::move(row));
     }
   }

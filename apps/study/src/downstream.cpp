@@ -19,14 +19,42 @@ namespace subgoal::options {
 
 OptionLearnerConfig default_training_learner() {
   OptionLearnerConfig config;
-  config.sarsa.discount = 0.99;
-  config.sarsa.initial_q = 0.0;
+  config.sarsa.discount = 0.9;
+  config.sarsa.initial_q = pessimistic_initial_q(GridWorldConfig{}, config.sarsa.discount);
   config.sarsa.schedule.learning_rate0 = 0.5;
   config.sarsa.schedule.learning_rate_decay = 0.0;
   config.sarsa.schedule.epsilon0 = 0.3;
   config.sarsa.schedule.epsilon_decay = 0.02;
   config.sarsa.schedule.min_epsilon = 0.01;
   return config;
+}
+
+double pessimistic_initial_q(const GridWorldConfig& world, double discount) {
+  require_in_range("discount", discount, 0.0, 1.0);
+  if (world.step_reward == 0.0) return 0.0;
+  if (discount == 1.0)
+    throw ConfigError("initial-q", fmt::format("pessimistic is infinite with discount 1 and step reward {} (the return "
+                                               "of never reaching the goal is step-reward / (1 - discount)); give a "
+                                               "number",
+                                               world.step_reward));
+  // A one-step backup r + gamma v must leave v unchanged bit for bit, or every visited action
+  // would drift an ulp above or below the untried ones and break the ties the undirected
+  // exploration relies on: take the nearest double (within 8 ulps) that is an exact fixed point.
+  const double r = world.step_reward;
+  const double v = r / (1.0 - discount);
+  double below = v, above = v;
+  for (int ulps = 0; ulps <= 8; ++ulps) {
+    if (r + discount * above == above) return above;
+    if (r + discount * below == below) return below;
+    above = std::nextafter(above, std::numeric_limits<double>::infinity());
+    below = std::nextafter(below, -std::numeric_limits<double>::infinity());
+  }
+  return v;
+}
+
+double DownstreamConfig::initial_q() const {
+  return initial_values == InitialValues::pessimistic ? pessimistic_initial_q(world, learner.sarsa.discount)
+                                                      : learner.sarsa.initial_q;
 }
 
 void DownstreamConfig::validate() const {
@@ -54,6 +82,7 @@ void DownstreamConfig::validate() const {
     throw ConfigError("near-optimal-window",
                       fmt::format("{} is outside [1, {}] (the episode count)", near_optimal_window, episodes));
   study::validate_threads(threads);
+  (void)initial_q();  // a pessimistic value must be finite
   if (!include_primitives && !include_oracle && sources.empty())
     throw ConfigError("source", "nothing to compare: no source, no primitives, no oracle");
 }
@@ -194,6 +223,7 @@ struct Job {
 DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& registry, const DownstreamConfig& config,
                                 const DownstreamProgress& progress) {
   config.validate();
+  const double initial_q = config.initial_q();  // the same for every learner of every run
   const auto base_map = std::make_shared<const GridMap>(map);
   const GridWorld detection_world(base_map, config.world);
   const int n = detection_world.num_states();
@@ -291,6 +321,7 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
       out.options_built[static_cast<std::size_t>(job.run)] = set.num_extended();
       OptionLearnerConfig learner_config = config.learner;
       learner_config.kind = out.learner;
+      learner_config.sarsa.initial_q = initial_q;
       if (config.policy == PolicyMode::planned) learner_config.learn_option_policies = false;
       if (!values) values.emplace(set, learner_config.option_policy);
       OptionLearner agent(std::move(set), learner_config, std::move(*values));

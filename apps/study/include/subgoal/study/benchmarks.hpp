@@ -54,6 +54,11 @@ struct GoalSweepRow {
   /// The median over tasks of (mean steps per episode with these options) / (with primitives);
   /// below 1 = faster. Median of an even count: the mean of the two middle values.
   double median_ratio = 0.0;
+  /// The geometric mean over tasks of that ratio with its 95% interval: exp of the Student-t
+  /// interval of the mean of ln(ratio) over the tasks (`mean_interval`; tasks are the units, so the
+  /// interval says how the answer would vary over tasks like these). Below 1 with hi < 1: faster on
+  /// average. Tasks with a non-finite ratio are skipped.
+  Interval geomean_ratio;
   std::vector<double> ratio;  ///< [task] that ratio, in DownstreamResult::tasks order
 };
 
