@@ -18,7 +18,7 @@
 //
 // Graph baselines at scale, on fully observed graphs (every move of the map observed once: the
 // worst case a source can meet on that map) of open grids and of multi-room grids with 10^4,
-// 10^5 and 10^6 states (built here by `multi_room_text`, a local helper):
+// 10^5 and 10^6 states (`regular_rooms_text` of subgoal/large_maps.hpp):
 //   betweenness/<map>/exact | pivots:K:  exact Brandes (Boost.Graph) or the Brandes-Pich estimate
 //                               from K pivots on the compact graph (graph built untimed);
 //   betweenness_source/<map>/pivots:K:   a BetweennessSource's end_episode after the whole map was
@@ -41,6 +41,7 @@
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/episode.hpp"
 #include "subgoal/grid_world.hpp"
+#include "subgoal/large_maps.hpp"
 #include "subgoal/sarsa.hpp"
 #include "subgoal/source.hpp"
 #include "subgoal/transition_graph.hpp"
@@ -75,51 +76,6 @@ struct Recorder {
 
 std::string open_grid_text(int rows, int cols) { return open_room_text(rows, cols); }
 
-// A grid of room_rows x room_cols square rooms of side `side`, one-cell walls, a one-cell doorway
-// in the middle of every wall between two adjacent rooms; start top-left, goal bottom-right.
-// Local helper until the core's named large maps land.
-std::string multi_room_text(int room_rows, int room_cols, int side) {
-  const int rows = room_rows * (side + 1) + 1;
-  const int cols = room_cols * (side + 1) + 1;
-  std::vector<std::string> grid(static_cast<std::size_t>(rows), std::string(static_cast<std::size_t>(cols), '#'));
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const bool wall_row = r % (side + 1) == 0;
-      const bool wall_col = c % (side + 1) == 0;
-      const int middle = side / 2 + 1;  // offset of a doorway inside its wall segment
-      const bool inner_r = r > 0 && r < rows - 1;
-      const bool inner_c = c > 0 && c < cols - 1;
-      char& cell = grid[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
-      if (!wall_row && !wall_col)
-        cell = '.';
-      else if (wall_col && !wall_row && inner_c && r % (side + 1) == middle)
-        cell = 'D';
-      else if (wall_row && !wall_col && inner_r && c % (side + 1) == middle)
-        cell = 'D';
-    }
-  }
-  grid[1][1] = 'S';
-  grid[static_cast<std::size_t>(rows - 2)][static_cast<std::size_t>(cols - 2)] = 'G';
-  std::string text;
-  for (const auto& line : grid) text += line + "\n";
-  return text;
-}
-
-// Every move between adjacent free cells of `map`, observed once (undirected graph of the map).
-TransitionCounts all_moves(const GridMap& map) {
-  TransitionCounts counts(map.num_states());
-  const int dr[4] = {-1, 1, 0, 0};
-  const int dc[4] = {0, 0, -1, 1};
-  for (StateId s = 0; s < map.num_states(); ++s) {
-    counts.mark_visited(s);
-    const Cell c = map.cell(s);
-    for (int a = 0; a < 4; ++a) {
-      if (auto t = map.state_at({c.row + dr[a], c.col + dc[a]})) counts.add(s, *t);
-    }
-  }
-  return counts;
-}
-
 // A large map and its fully observed graph, built on first use (a filtered run builds only the
 // maps it times, so its peak memory is that map's).
 struct LargeMap {
@@ -131,7 +87,7 @@ struct LargeMap {
   void build() {
     if (map) return;
     map = std::make_shared<const GridMap>(GridMap::parse(text(), "<" + name + ">"));
-    graph = compact_graph(all_moves(*map), GraphKind::undirected);
+    graph = compact_graph(adjacent_moves(*map), GraphKind::undirected);
   }
 };
 
@@ -309,7 +265,7 @@ int main(int argc, char** argv) {
   // 10 x 10 rooms of side 9, 31, 99: 8.3k, 96k and 980k states.
   for (int side : {9, 31, 99}) {
     large.push_back({"rooms-10x10x" + std::to_string(side),
-                     [side] { return multi_room_text(10, 10, side); },
+                     [side] { return regular_rooms_text(10, 10, side); },
                      100 * side * side + 180,
                      nullptr,
                      {}});

@@ -12,6 +12,7 @@
 #include "helpers.hpp"
 #include "subgoal/baselines/betweenness.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/large_maps.hpp"
 #include "subgoal/postprocess.hpp"
 #include "subgoal/random.hpp"
 
@@ -21,47 +22,7 @@ using namespace subgoal::baselines;
 namespace {
 
 // The fully observed (undirected) graph of a map: every move between 4-adjacent free cells.
-CompactGraph full_graph(const GridMap& map) {
-  TransitionCounts counts(map.num_states());
-  const int dr[4] = {-1, 1, 0, 0};
-  const int dc[4] = {0, 0, -1, 1};
-  for (StateId s = 0; s < map.num_states(); ++s) {
-    counts.mark_visited(s);
-    const Cell c = map.cell(s);
-    for (int a = 0; a < 4; ++a) {
-      if (auto t = map.state_at({c.row + dr[a], c.col + dc[a]})) counts.add(s, *t);
-    }
-  }
-  return compact_graph(counts, GraphKind::undirected);
-}
-
-// A grid of room_rows x room_cols square rooms of side `side`, one-cell walls, a one-cell doorway
-// in the middle of every wall between adjacent rooms (local helper; the same construction as in
-// apps/bench/bench_sources.cpp).
-std::string multi_room_text(int room_rows, int room_cols, int side) {
-  const int rows = room_rows * (side + 1) + 1;
-  const int cols = room_cols * (side + 1) + 1;
-  const int middle = side / 2 + 1;
-  std::vector<std::string> grid(static_cast<std::size_t>(rows), std::string(static_cast<std::size_t>(cols), '#'));
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const bool wall_row = r % (side + 1) == 0;
-      const bool wall_col = c % (side + 1) == 0;
-      char& cell = grid[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
-      if (!wall_row && !wall_col)
-        cell = '.';
-      else if (wall_col && !wall_row && c > 0 && c < cols - 1 && r % (side + 1) == middle)
-        cell = 'D';
-      else if (wall_row && !wall_col && r > 0 && r < rows - 1 && c % (side + 1) == middle)
-        cell = 'D';
-    }
-  }
-  grid[1][1] = 'S';
-  grid[static_cast<std::size_t>(rows - 2)][static_cast<std::size_t>(cols - 2)] = 'G';
-  std::string text;
-  for (const auto& line : grid) text += line + "\n";
-  return text;
-}
+CompactGraph full_graph(const GridMap& map) { return compact_graph(adjacent_moves(map), GraphKind::undirected); }
 
 // Exact standard error of the K-pivot estimate at every vertex: the estimate is the mean of the
 // single-pivot estimates y_p over K pivots drawn without replacement, so
@@ -261,9 +222,9 @@ TEST_SUITE("slow") {
       std::string text;
     };
     const std::vector<Case> cases{{"open-32x32", test::open_grid_text(32, 32)},
-                                  {"rooms-4x4x15", multi_room_text(4, 4, 15)},
+                                  {"rooms-4x4x15", regular_rooms_text(4, 4, 15)},
                                   {"open-100x100", test::open_grid_text(100, 100)},
-                                  {"rooms-10x10x9", multi_room_text(10, 10, 9)}};
+                                  {"rooms-10x10x9", regular_rooms_text(10, 10, 9)}};
     const int draws = 10;
     for (const Case& c : cases) {
       const auto map = test::parse_map(c.text, c.name);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <queue>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
@@ -15,6 +16,7 @@
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/large_maps.hpp"
+#include "subgoal/transition_graph.hpp"
 
 using namespace subgoal;
 
@@ -179,4 +181,25 @@ TEST_CASE("large maps: bad names and sizes give a ConfigError on 'env' naming th
     CHECK(config_key(bad) == "env");
     CHECK_THROWS_WITH_AS(load_benchmark_room(bad), doctest::Contains("allowed: open:RxC"), ConfigError);
   }
+}
+
+TEST_CASE("regular rooms and the fully observed graph: a 2 x 2 grid of 3 x 3 rooms by hand") {
+  const std::string text = regular_rooms_text(2, 2, 3);
+  // 9 x 9 cells: walls at rows/columns 0, 4, 8; doorways in the middle (offset 2) of each inner wall.
+  CHECK(text ==
+        "#########\n"
+        "#S..#...#\n"
+        "#...D...#\n"
+        "#...#...#\n"
+        "##D###D##\n"
+        "#...#...#\n"
+        "#...D...#\n"
+        "#...#..G#\n"
+        "#########\n");
+  CHECK_THROWS_AS(regular_rooms_text(0, 2, 3), std::invalid_argument);
+  const GridMap map = GridMap::parse("#####\n#S.G#\n#.#.#\n#####\n", "<tiny>");
+  const TransitionCounts counts = adjacent_moves(map);
+  // Free cells (1,1) (1,2) (1,3) (2,1) (2,3): four adjacent pairs, both directions each.
+  CHECK(counts.num_visited() == 5);
+  CHECK(counts.num_arcs() == 8);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -181,6 +182,33 @@ std::string large_map_text(const LargeMapSpec& spec) {
 GridMap load_large_map(std::string_view name) {
   const LargeMapSpec spec = parse_large_map_name(name);
   return GridMap::parse(large_map_text(spec), fmt::format("<generated {}>", canonical_large_map_name(spec)));
+}
+
+std::string regular_rooms_text(int room_rows, int room_cols, int side) {
+  if (room_rows < 1 || room_cols < 1 || side < 1)
+    throw std::invalid_argument("regular_rooms_text: room counts and side must be at least 1");
+  const int rows = room_rows * (side + 1) + 1;
+  const int cols = room_cols * (side + 1) + 1;
+  const int middle = side / 2 + 1;  // offset of a doorway inside its wall segment
+  std::vector<std::string> grid(static_cast<std::size_t>(rows), std::string(static_cast<std::size_t>(cols), '#'));
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const bool wall_row = r % (side + 1) == 0;
+      const bool wall_col = c % (side + 1) == 0;
+      char& cell = grid[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+      if (!wall_row && !wall_col)
+        cell = '.';
+      else if (wall_col && !wall_row && c > 0 && c < cols - 1 && r % (side + 1) == middle)
+        cell = 'D';
+      else if (wall_row && !wall_col && r > 0 && r < rows - 1 && c % (side + 1) == middle)
+        cell = 'D';
+    }
+  }
+  grid[1][1] = 'S';
+  grid[static_cast<std::size_t>(rows - 2)][static_cast<std::size_t>(cols - 2)] = 'G';
+  std::string text;
+  for (const auto& line : grid) text += line + "\n";
+  return text;
 }
 
 }  // namespace subgoal

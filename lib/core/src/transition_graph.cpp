@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "subgoal/grid_map.hpp"
 #include "subgoal/grid_world.hpp"
 
 namespace subgoal {
@@ -207,6 +208,19 @@ TransitionCounts model_transition_counts(const GridWorld& env) {
     for (ActionId a = 0; a < env.num_actions(); ++a)
       for (const Outcome& o : env.outcomes(s, a))
         if (o.probability > 0.0) counts.add(s, o.next_state);
+  }
+  return counts;
+}
+
+TransitionCounts adjacent_moves(const GridMap& map) {
+  TransitionCounts counts(map.num_states());
+  constexpr int dr[4] = {-1, 1, 0, 0};
+  constexpr int dc[4] = {0, 0, -1, 1};
+  for (StateId s = 0; s < map.num_states(); ++s) {
+    counts.mark_visited(s);
+    const Cell c = map.cell(s);
+    for (int a = 0; a < 4; ++a)
+      if (auto t = map.state_at({c.row + dr[a], c.col + dc[a]})) counts.add(s, *t);
   }
   return counts;
 }

@@ -56,6 +56,13 @@ std::string canonical_large_map_name(const LargeMapSpec& spec);
 /// clamped to [100, 500] (as rooms-v1). Deterministic on every machine. O(R x C).
 std::string large_map_text(const LargeMapSpec& spec);
 
+/// A regular grid of room_rows x room_cols square rooms of side `side`, one-cell walls, a doorway
+/// `D` in the middle of every wall between two adjacent rooms (no seed), start at the top-left
+/// free cell, goal at the bottom-right one: the multi-room layout of the graph baselines' scale
+/// measurements (docs/sources/betweenness.md). Not a named map. Throws std::invalid_argument
+/// for a count or side below 1.
+std::string regular_rooms_text(int room_rows, int room_cols, int side);
+
 /// Parses and builds the map named `name` (any accepted form).
 GridMap load_large_map(std::string_view name);
 

@@ -14,6 +14,7 @@
 #include "subgoal/types.hpp"
 
 namespace subgoal {
+class GridMap;
 class GridWorld;
 }
 
@@ -132,6 +133,11 @@ std::vector<int> hops_to(const CompactGraph& backward, StateId target, std::span
 /// probability of each action in each non-terminal state (self-transitions included).
 /// Complexity O(S A).
 TransitionCounts model_transition_counts(const GridWorld& env);
+
+/// The fully observed map: every state marked visited and every move between 4-adjacent free
+/// cells counted once (both directions). The graph an agent would observe after exploring
+/// everything; for scale benchmarks and tests of the graph baselines. Complexity O(S).
+TransitionCounts adjacent_moves(const GridMap& map);
 
 /// The vertices of the largest connected component (edges taken as undirected), ascending;
 /// among equal sizes the component holding the lowest vertex wins. Complexity O(V + E).
