@@ -16,7 +16,7 @@
 namespace subgoal {
 class GridMap;
 class GridWorld;
-}
+}  // namespace subgoal
 
 namespace subgoal {
 
