@@ -180,17 +180,31 @@ void BM_ScaleFreeEnergySteps(benchmark::State& state) {
 }
 BENCHMARK(BM_ScaleFreeEnergySteps)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
+/// A free-energy source after a fresh 5-episode run on scale map `index` (the state the
+/// post-processing benchmarks start from).
+struct ScaleRun {
+  explicit ScaleRun(int index)
+      : map(scale_map(index)),
+        env(map),
+        learner(env.num_states(), env.num_actions()),
+        source(SourceContext{map, env.num_actions(), 1}) {
+    FreeEnergySteps observer{&source};
+    Rng rng(1);
+    for (int episode = 0; episode < scale_episodes; ++episode)
+      run_episode(env, learner, rng, map->episode_cap(), observer);
+  }
+  std::shared_ptr<const GridMap> map;
+  GridWorld env;
+  Sarsa learner;
+  FreeEnergySource source;
+};
+
 void BM_ScalePostprocess(benchmark::State& state) {
   // The source's end-of-episode post-processing (Otsu + NMS, sparse over the states that changed)
   // after a 5-episode run: one iteration is one end_episode().
-  const auto map = scale_map(static_cast<int>(state.range(0)));
-  const GridWorld env(map);
-  Sarsa learner(env.num_states(), env.num_actions());
-  FreeEnergySource source(SourceContext{map, env.num_actions(), 1});
-  FreeEnergySteps observer{&source};
-  Rng rng(1);
-  for (int episode = 0; episode < scale_episodes; ++episode)
-    run_episode(env, learner, rng, map->episode_cap(), observer);
+  ScaleRun run(static_cast<int>(state.range(0)));
+  const auto& map = run.map;
+  FreeEnergySource& source = run.source;
   for (auto _ : state) {
     source.end_episode();
     benchmark::DoNotOptimize(source.subgoals().data());
@@ -204,14 +218,9 @@ BENCHMARK(BM_ScalePostprocess)->DenseRange(0, 4);
 
 void BM_ScalePostprocessDense(benchmark::State& state) {
   // The same scores through the dense detect_subgoals (what every episode cost before): O(states).
-  const auto map = scale_map(static_cast<int>(state.range(0)));
-  const GridWorld env(map);
-  Sarsa learner(env.num_states(), env.num_actions());
-  FreeEnergySource source(SourceContext{map, env.num_actions(), 1});
-  FreeEnergySteps observer{&source};
-  Rng rng(1);
-  for (int episode = 0; episode < scale_episodes; ++episode)
-    run_episode(env, learner, rng, map->episode_cap(), observer);
+  ScaleRun run(static_cast<int>(state.range(0)));
+  const auto& map = run.map;
+  FreeEnergySource& source = run.source;
   for (auto _ : state) {
     Detection d = detect_subgoals(source.scores(), map->cells(), map->rows(), map->cols(), source.config().postprocess);
     benchmark::DoNotOptimize(d);

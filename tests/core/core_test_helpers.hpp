@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "subgoal/benchmark_rooms.hpp"
+#include "subgoal/free_energy.hpp"
 #include "subgoal/grid_map.hpp"
 #include "subgoal/random.hpp"
 #include "subgoal/sarsa.hpp"
@@ -49,5 +50,19 @@ struct FakeLearner {
   void set(StateId s, ActionId a, double value) { q[static_cast<std::size_t>(s * num_actions + a)] = value; }
   QTableView view() const { return {q.data(), num_states, num_actions, epsilon}; }
 };
+
+/// Random statistics of `n` actions for the free-energy kernels: a quarter never tried, the others
+/// with 1-50 visits, a value around an integer in [-2, 2] and a plausible spread of returns.
+inline std::vector<ActionStats> random_action_stats(Rng& rng, int n) {
+  std::vector<ActionStats> st(static_cast<std::size_t>(n));
+  for (auto& s : st) {
+    s.n = rng.below(4) == 0 ? 0.0 : static_cast<double>(1 + rng.below(50));
+    s.q = s.n == 0 ? 0.0 : static_cast<double>(rng.below(5)) - 2 + (rng.below(2) ? rng.uniform() : 0.0);
+    const double spread = rng.uniform();
+    s.s1 = s.n * s.q;
+    s.s2 = s.n * (s.q * s.q + spread * spread);
+  }
+  return st;
+}
 
 }  // namespace subgoal::test

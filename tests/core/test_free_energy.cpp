@@ -197,18 +197,7 @@ TEST_CASE("free energy: evaluate_space agrees with the formulas written out, on 
     cfg.beta = 0.5 + 10 * rng.uniform();
     cfg.nu = 0.01 + 0.5 * rng.uniform();
     const double eps = rng.uniform();
-    auto random_stats = [&] {
-      std::vector<ActionStats> st(static_cast<std::size_t>(n));
-      for (auto& s : st) {
-        s.n = rng.below(4) == 0 ? 0.0 : static_cast<double>(1 + rng.below(50));
-        s.q = s.n == 0 ? 0.0 : static_cast<double>(rng.below(5)) - 2 + (rng.below(2) ? rng.uniform() : 0.0);
-        // A plausible history: values around q with some spread.
-        const double spread = rng.uniform();
-        s.s1 = s.n * s.q;
-        s.s2 = s.n * (s.q * s.q + spread * spread);
-      }
-      return st;
-    };
+    auto random_stats = [&] { return test::random_action_stats(rng, n); };
     const auto main_stats = random_stats();
     const auto agg_stats = random_stats();
     SpaceEvaluation m, g;

@@ -37,17 +37,7 @@ double ulps(double value, double exact) {
   return std::fabs(value - exact) / ulp;
 }
 
-std::vector<ActionStats> random_stats(Rng& rng) {
-  std::vector<ActionStats> st(4);
-  for (auto& s : st) {
-    s.n = rng.below(4) == 0 ? 0.0 : static_cast<double>(1 + rng.below(50));
-    s.q = s.n == 0 ? 0.0 : static_cast<double>(rng.below(5)) - 2 + (rng.below(2) ? rng.uniform() : 0.0);
-    const double spread = rng.uniform();
-    s.s1 = s.n * s.q;
-    s.s2 = s.n * (s.q * s.q + spread * spread);
-  }
-  return st;
-}
+std::vector<ActionStats> random_stats(Rng& rng) { return test::random_action_stats(rng, 4); }
 
 #define SKIP_WITHOUT_FAST_KERNEL()                                                      \
   if (!fast_kernel_available()) {                                                       \
