@@ -1,6 +1,6 @@
 // Per-step cost of the core: plain SARSA, SARSA with the free-energy source, and the per-episode
 // Otsu + NMS post-processing; the large-map bar (docs/performance.md, "Large maps"): a 10^6-state
-// open map against four-rooms, side by side. Run: build/apps/bench_core --benchmark_min_time=1
+// open map against four-rooms, side by side, and the per-episode metrics on rooms-1e6. Run: build/apps/bench_core --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 #include "subgoal/experiment.hpp"
 #include "subgoal/free_energy.hpp"
 #include "subgoal/large_maps.hpp"
+#include "subgoal/metrics.hpp"
 #include "subgoal/postprocess.hpp"
 
 namespace {
@@ -228,6 +229,36 @@ void BM_ScalePostprocessDense(benchmark::State& state) {
   state.SetLabel(map->name());
 }
 BENCHMARK(BM_ScalePostprocessDense)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+
+void BM_ScaleMetrics(benchmark::State& state) {
+  // One episode's metrics (score_detection at tolerance 0 and 1, hits_any_doorway at 1, as
+  // score_runs computes them) of the source's subgoals after a 5-episode run. Arg 1 = 0: against a
+  // TruthIndex built once, as the runners do; 1: through the GroundTruth overloads, which build
+  // the index on every call (O(|G| log |G|); rooms-1e6 has about 24,000 doorway cells).
+  ScaleRun run(static_cast<int>(state.range(0)));
+  const GroundTruth truth = GroundTruth::from(run.env);
+  const TruthIndex index(truth);
+  run.source.end_episode();
+  std::vector<Cell> cells;
+  for (StateId s : run.source.subgoals()) cells.push_back(run.map->cell(s));
+  int correct = 0;
+  for (auto _ : state) {
+    if (state.range(1) == 0) {
+      correct = score_detection(cells, index, 0).correct + score_detection(cells, index, 1).correct;
+      benchmark::DoNotOptimize(hits_any_doorway(cells, index, 1));
+    } else {
+      correct = score_detection(cells, truth, 0).correct + score_detection(cells, truth, 1).correct;
+      benchmark::DoNotOptimize(hits_any_doorway(cells, truth, 1));
+    }
+    benchmark::DoNotOptimize(correct);
+  }
+  std::size_t truth_cells = 0;
+  for (const auto& group : truth.doorways) truth_cells += group.size();
+  state.counters["detected"] = static_cast<double>(cells.size());
+  state.counters["truth_cells"] = static_cast<double>(truth_cells);
+  state.SetLabel(run.map->name());
+}
+BENCHMARK(BM_ScaleMetrics)->ArgsProduct({{0, 2}, {0, 1}});
 
 }  // namespace
 

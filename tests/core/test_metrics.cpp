@@ -172,6 +172,89 @@ TEST_CASE("metrics: detection latency is the first episode from which a hit pers
   CHECK_FALSE(detection_latency(H{{{10, 11}}}, t, 1).has_value());
 }
 
+namespace {
+/// The definition, cell by cell: O(|D| |G|), the reference the indexed scoring must agree with.
+DetectionScore naive_score(const std::vector<Cell>& detected, const GroundTruth& truth, int tolerance) {
+  auto near = [&](Cell c, std::size_t g) {
+    for (Cell x : truth.doorways[g])
+      if (chebyshev(c, x) <= tolerance) return true;
+    return false;
+  };
+  DetectionScore s;
+  s.detected = static_cast<int>(detected.size());
+  for (Cell c : detected) {
+    bool any = false;
+    for (std::size_t g = 0; g < truth.doorways.size(); ++g) any = any || (!(c == truth.goal) && near(c, g));
+    s.correct += any;
+  }
+  int path = 0, path_hits = 0;
+  for (std::size_t g = 0; g < truth.doorways.size(); ++g) {
+    bool hit = false;
+    for (Cell c : detected) hit = hit || (!(c == truth.goal) && near(c, g));
+    s.doorways_hit += hit;
+    path += truth.on_shortest_path[g];
+    path_hits += hit && truth.on_shortest_path[g];
+  }
+  s.precision = s.detected > 0 ? static_cast<double>(s.correct) / s.detected : 0.0;
+  s.recall = truth.doorways.empty() ? 0.0 : static_cast<double>(s.doorways_hit) / truth.doorways.size();
+  s.f1 = s.precision + s.recall > 0.0 ? 2.0 * s.precision * s.recall / (s.precision + s.recall) : 0.0;
+  s.path_recall = path > 0 ? static_cast<double>(path_hits) / path : 0.0;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("metrics: indexed scoring agrees with the cell-by-cell definition on random truths and detections") {
+  // Doorway groups of 1-4 cells that may share cells and contain the goal; detections with
+  // repeats, the goal and cells outside the map; tolerances from -1 to far beyond the area.
+  Rng rng(20261222);
+  const int tolerances[] = {-1, 0, 1, 2, 5, 1 << 30};
+  int compared = 0, nonzero = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int side = 2 + rng.below(30);
+    auto cell = [&] { return Cell{rng.below(side + 4) - 2, rng.below(side + 4) - 2}; };
+    GroundTruth truth;
+    truth.goal = cell();
+    const int groups = rng.below(12);
+    for (int g = 0; g < groups; ++g) {
+      std::vector<Cell> group;
+      for (int k = rng.below(4); k >= 0; --k) group.push_back(rng.below(8) == 0 ? truth.goal : cell());
+      truth.doorways.push_back(group);
+      truth.on_shortest_path.push_back(rng.below(2) == 1);
+    }
+    std::vector<Cell> detected;
+    for (int k = rng.below(20); k > 0; --k) {
+      const int kind = rng.below(10);
+      detected.push_back(kind == 0 ? truth.goal : kind == 1 && !detected.empty() ? detected.back() : cell());
+    }
+    const TruthIndex index(truth);
+    for (int tol : tolerances) {
+      const DetectionScore want = naive_score(detected, truth, tol), got = score_detection(detected, index, tol);
+      CAPTURE(trial);
+      CAPTURE(tol);
+      CHECK(got.detected == want.detected);
+      CHECK(got.correct == want.correct);
+      CHECK(got.doorways_hit == want.doorways_hit);
+      CHECK(got.precision == want.precision);  // the same integer ratios: the same bits
+      CHECK(got.recall == want.recall);
+      CHECK(got.f1 == want.f1);
+      CHECK(got.path_recall == want.path_recall);
+      CHECK(hits_any_doorway(detected, index, tol) == (want.correct > 0));
+      ++compared;
+      nonzero += want.correct > 0 && want.correct < want.detected;
+    }
+  }
+  CHECK(compared == 400 * 6);
+  CHECK(nonzero > 200);  // the random cases exercise partial hits, not only all-or-nothing
+}
+
+TEST_CASE("metrics: a truth index checks that every doorway has its shortest-path flag") {
+  GroundTruth truth;
+  truth.doorways = {{{1, 1}}, {{2, 2}}};
+  truth.on_shortest_path = {true};
+  CHECK_THROWS_WITH_AS(TruthIndex{truth}, "TruthIndex: 2 doorways but 1 on-shortest-path flags",
+                       std::invalid_argument);
+}
+
 TEST_CASE("metrics: subgoal_change_rate") {
   using H = std::vector<SubgoalList>;
   CHECK(subgoal_change_rate(H{{1}, {1}, {2}, {2}, {1}}) == 0.5);  // 2 changes in 4 pairs

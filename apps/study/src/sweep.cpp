@@ -61,8 +61,9 @@ std::vector<Cell> cells_of(const GridMap& map, const SubgoalList& list) {
 
 }  // namespace
 
-MetricRow score_runs(const GridMap& map, const GroundTruth& truth, std::span<const RunResult* const> runs,
+MetricRow score_runs(const GridMap& map, const GroundTruth& ground_truth, std::span<const RunResult* const> runs,
                      int source_index, int checkpoint) {
+  const TruthIndex truth(ground_truth);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   MetricRow row;
   row.source_index = source_index;
@@ -122,7 +123,7 @@ RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& regist
 SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress) {
   config.validate();
   // Create each source once up front so bad names or parameters fail before any work starts.
-  check_source_selection(registry, config.maps, config.sources, config.source_params, config.seed);
+  check_source_selection(registry, config.maps, config.sources, config.source_params, config.seed, &config.run);
   const std::size_t total = sweep_task_count(config);
   std::vector<RunResult> runs(total);
   study::ProgressReporter reporter(static_cast<long long>(total), progress);

@@ -5,6 +5,9 @@
 #include <deque>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
+
+#include <fmt/format.h>
 
 #include <boost/math/distributions/students_t.hpp>
 
@@ -66,53 +69,78 @@ GroundTruth GroundTruth::from(const GridWorld& env) {
   return truth;
 }
 
-namespace {
-bool near_group(Cell c, const std::vector<Cell>& group, int tolerance) {
-  for (Cell g : group)
-    if (chebyshev(c, g) <= tolerance) return true;
-  return false;
+TruthIndex::TruthIndex(const GroundTruth& truth)
+    : on_shortest_path_(truth.on_shortest_path), goal_(truth.goal) {
+  if (truth.on_shortest_path.size() != truth.doorways.size())
+    throw std::invalid_argument(fmt::format("TruthIndex: {} doorways but {} on-shortest-path flags",
+                                            truth.doorways.size(), truth.on_shortest_path.size()));
+  for (std::size_t g = 0; g < truth.doorways.size(); ++g) {
+    for (Cell c : truth.doorways[g]) cells_.push_back({c, static_cast<int>(g)});
+    path_doorways_ += truth.on_shortest_path[g];
+  }
+  std::sort(cells_.begin(), cells_.end(), [](const Entry& a, const Entry& b) {
+    return std::tie(a.cell.row, a.cell.col, a.doorway) < std::tie(b.cell.row, b.cell.col, b.doorway);
+  });
 }
-}  // namespace
 
-DetectionScore score_detection(std::span<const Cell> detected, const GroundTruth& truth, int tolerance) {
+void TruthIndex::doorways_near(Cell c, int tolerance, std::vector<int>& out) const {
+  if (tolerance < 0) return;
+  // The window [row - t, row + t] x [col - t, col + t], row by row (64-bit: t may be huge).
+  const long long row_lo = static_cast<long long>(c.row) - tolerance, row_hi = static_cast<long long>(c.row) + tolerance;
+  const long long col_lo = static_cast<long long>(c.col) - tolerance, col_hi = static_cast<long long>(c.col) + tolerance;
+  auto it = std::partition_point(cells_.begin(), cells_.end(), [&](const Entry& e) { return e.cell.row < row_lo; });
+  while (it != cells_.end() && it->cell.row <= row_hi) {
+    const int row = it->cell.row;
+    const auto row_end = std::partition_point(it, cells_.end(), [&](const Entry& e) { return e.cell.row == row; });
+    for (auto e = std::partition_point(it, row_end, [&](const Entry& x) { return x.cell.col < col_lo; });
+         e != row_end && e->cell.col <= col_hi; ++e)
+      out.push_back(e->doorway);
+    it = row_end;
+  }
+}
+
+DetectionScore score_detection(std::span<const Cell> detected, const TruthIndex& truth, int tolerance) {
   DetectionScore s;
   s.detected = static_cast<int>(detected.size());
+  std::vector<int> near, hit;
   for (Cell c : detected) {
-    if (c == truth.goal) continue;  // the goal is never a correct bottleneck
-    for (const auto& group : truth.doorways)
-      if (near_group(c, group, tolerance)) {
-        ++s.correct;
-        break;
-      }
+    if (c == truth.goal()) continue;  // the goal is never a correct bottleneck
+    near.clear();
+    truth.doorways_near(c, tolerance, near);
+    s.correct += !near.empty();
+    hit.insert(hit.end(), near.begin(), near.end());
   }
-  int path_doorways = 0, path_hits = 0;
-  for (std::size_t g = 0; g < truth.doorways.size(); ++g) {
-    bool hit = false;
-    for (Cell c : detected) hit = hit || (!(c == truth.goal) && near_group(c, truth.doorways[g], tolerance));
-    s.doorways_hit += hit;
-    if (truth.on_shortest_path[g]) {
-      ++path_doorways;
-      path_hits += hit;
-    }
-  }
+  std::sort(hit.begin(), hit.end());
+  hit.erase(std::unique(hit.begin(), hit.end()), hit.end());
+  s.doorways_hit = static_cast<int>(hit.size());
+  const auto path_hits = std::count_if(hit.begin(), hit.end(), [&](int g) { return truth.on_shortest_path(g); });
   s.precision = s.detected > 0 ? static_cast<double>(s.correct) / s.detected : 0.0;
-  s.recall =
-      truth.doorways.empty() ? 0.0 : static_cast<double>(s.doorways_hit) / static_cast<double>(truth.doorways.size());
+  s.recall = truth.num_doorways() == 0 ? 0.0 : static_cast<double>(s.doorways_hit) / truth.num_doorways();
   s.f1 = s.precision + s.recall > 0.0 ? 2.0 * s.precision * s.recall / (s.precision + s.recall) : 0.0;
-  s.path_recall = path_doorways > 0 ? static_cast<double>(path_hits) / path_doorways : 0.0;
+  s.path_recall =
+      truth.num_path_doorways() > 0 ? static_cast<double>(path_hits) / truth.num_path_doorways() : 0.0;
   return s;
 }
 
-bool hits_any_doorway(std::span<const Cell> detected, const GroundTruth& truth, int tolerance) {
+DetectionScore score_detection(std::span<const Cell> detected, const GroundTruth& truth, int tolerance) {
+  return score_detection(detected, TruthIndex(truth), tolerance);
+}
+
+bool hits_any_doorway(std::span<const Cell> detected, const TruthIndex& truth, int tolerance) {
+  std::vector<int> near;
   for (Cell c : detected) {
-    if (c == truth.goal) continue;
-    for (const auto& group : truth.doorways)
-      if (near_group(c, group, tolerance)) return true;
+    if (c == truth.goal()) continue;
+    truth.doorways_near(c, tolerance, near);
+    if (!near.empty()) return true;
   }
   return false;
 }
 
-std::optional<int> detection_latency(std::span<const std::vector<Cell>> history, const GroundTruth& truth,
+bool hits_any_doorway(std::span<const Cell> detected, const GroundTruth& truth, int tolerance) {
+  return hits_any_doorway(detected, TruthIndex(truth), tolerance);
+}
+
+std::optional<int> detection_latency(std::span<const std::vector<Cell>> history, const TruthIndex& truth,
                                      int tolerance) {
   std::optional<int> latency;
   for (int e = static_cast<int>(history.size()) - 1; e >= 0; --e) {
@@ -120,6 +148,11 @@ std::optional<int> detection_latency(std::span<const std::vector<Cell>> history,
     latency = e;
   }
   return latency;
+}
+
+std::optional<int> detection_latency(std::span<const std::vector<Cell>> history, const GroundTruth& truth,
+                                     int tolerance) {
+  return detection_latency(history, TruthIndex(truth), tolerance);
 }
 
 double subgoal_change_rate(std::span<const SubgoalList> history) {

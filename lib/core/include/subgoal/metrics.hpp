@@ -36,16 +36,51 @@ struct DetectionScore {
   double path_recall = 0.0;  ///< recall over shortest-path doorways only (0 when there are none)
 };
 
+/// The ground-truth cells sorted by position, so that scoring a detection D costs
+/// O(|D| (2t + 1) log |G|) at tolerance t instead of O(|D| |G|): a multi-room map of 10^6 states
+/// has about 24,000 doorway cells (docs/large-maps.md). Built once per truth in O(|G| log |G|) and
+/// shared by every episode and run scored against it; a copy of what scoring needs, so it does not
+/// refer to the GroundTruth it was built from.
+class TruthIndex {
+ public:
+  explicit TruthIndex(const GroundTruth& truth);
+
+  /// Appends to `out` the index of every doorway with a cell within Chebyshev distance `tolerance`
+  /// of `c` (once per such cell, so a doorway may appear more than once). Nothing for tolerance < 0.
+  void doorways_near(Cell c, int tolerance, std::vector<int>& out) const;
+
+  int num_doorways() const noexcept { return static_cast<int>(on_shortest_path_.size()); }
+  int num_path_doorways() const noexcept { return path_doorways_; }
+  bool on_shortest_path(int doorway) const { return on_shortest_path_[static_cast<std::size_t>(doorway)]; }
+  Cell goal() const noexcept { return goal_; }
+
+ private:
+  struct Entry {
+    Cell cell;
+    int doorway = 0;
+  };
+  std::vector<Entry> cells_;  // sorted by (row, col, doorway)
+  std::vector<bool> on_shortest_path_;
+  int path_doorways_ = 0;
+  Cell goal_;
+};
+
 /// Scores detected cells against the truth with Chebyshev tolerance `tolerance` (0 or 1 in the
-/// reports). The goal cell counts as a detection but never as a correct one. O(|D| * |G|).
+/// reports). The goal cell counts as a detection but never as a correct one.
+DetectionScore score_detection(std::span<const Cell> detected, const TruthIndex& truth, int tolerance);
+/// The same, building the index first (O(|G| log |G|)): for one-off scores; loops over episodes or
+/// runs build one TruthIndex and pass it.
 DetectionScore score_detection(std::span<const Cell> detected, const GroundTruth& truth, int tolerance);
 
 /// True when some detected cell (not the goal) is within `tolerance` of a ground-truth cell.
+bool hits_any_doorway(std::span<const Cell> detected, const TruthIndex& truth, int tolerance);
 bool hits_any_doorway(std::span<const Cell> detected, const GroundTruth& truth, int tolerance);
 
 /// Detection latency: the first episode index (0-based) from which every later episode's detection
 /// contains a correct cell; std::nullopt when the last episode has none.
 /// `history[e]` holds the detected cells after episode e.
+std::optional<int> detection_latency(std::span<const std::vector<Cell>> history, const TruthIndex& truth,
+                                     int tolerance);
 std::optional<int> detection_latency(std::span<const std::vector<Cell>> history, const GroundTruth& truth,
                                      int tolerance);
 
