@@ -264,7 +264,8 @@ int run_compare(CompareOptions o, Streams& io) {
                                                    "detected,latency_r1,change_rate"
                                                  : "f1_r1,precision_r1,recall_r1,f1_r0,doorway_hit_r1,detected");
   const std::vector<figures::Format> formats = figures::parse_formats(o.run.figure_format);
-  check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed);
+  check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed, &config.run);
+  if (mpi::is_root()) note_fast_kernel_fallback(source_params_json(config.source_params), io.err);
   if (o.resume && o.run.out.empty())
     throw ConfigError("resume", "--resume needs --out DIR (the checkpoints live beside it)");
   // The output folder is checked (and its staging folder made) before any work.

@@ -48,7 +48,10 @@ int run_detect(const DetectOptions& o, Streams& io) {
   if (o.states != "npy" && o.states != "json")
     throw ConfigError("states", fmt::format("'{}' is not allowed (allowed: npy, json)", escape_for_message(o.states)));
   const bool states_in_json = o.states == "json";
-  check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed);
+  // A replayed log's length, not episodes x cap, bounds what it shows the sources.
+  check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed,
+                         o.transitions.empty() ? &config.run : nullptr);
+  if (mpi::is_root()) note_fast_kernel_fallback(source_params_json(config.source_params), io.err);
   std::optional<OutputSet> output;  // the output folder is checked before any work
   const std::vector<figures::Format> figure_formats = figures::parse_formats(o.run.figure_format);
   if (!o.transitions.empty() && mpi::distributed())
@@ -85,7 +88,7 @@ int run_detect(const DetectOptions& o, Streams& io) {
     bar.finish();
   }
 
-  const GroundTruth& truth = result.truths.front();
+  const TruthIndex truth(result.truths.front());
   nlohmann::json doc = {{"command", "detect"}, {"config", sweep_to_json(config)}};
   if (!o.transitions.empty()) doc["transitions"] = o.transitions;
   // Per-state arrays: inline with --states json, else in .npy sidecars (docs/result-format.md).

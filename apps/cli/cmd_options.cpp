@@ -157,6 +157,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   const PolicyMode policy = parse_policy_mode(o.policy);
   const OptionPolicyConfig policy_config;
   const auto params = options_detail::source_params(o.params, sources);
+  note_fast_kernel_fallback(source_params_json(params), io.err);
   OutputSet output(o.out);  // the output folder is checked before any work
 
   const GridWorld env(map, world);
@@ -223,8 +224,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
                            {"option_discount", policy_config.discount},
                            {"option_learning_rate", policy_config.learning_rate},
                            {"replay_passes", policy_config.replay_passes}};
-  for (const auto& [name, p] : params)
-    for (const auto& [key, value] : p) config["source_params"][name][key] = value;
+  config["source_params"] = source_params_json(params);
   nlohmann::json summary = nlohmann::json::array();
   std::vector<std::pair<std::string, std::function<figures::Figure()>>> drawings;  // drawn after the results
   std::vector<std::vector<std::string>> rows = {{"source", "subgoals", "options", "skipped (goal)",

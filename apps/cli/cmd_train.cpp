@@ -256,8 +256,9 @@ int run_train(const TrainOptions& o, Streams& io) {
   {
     const std::shared_ptr<const GridMap>* first = maps.data();
     check_source_selection(all_sources(), std::span(first, maps.size()), config.sources, config.source_params,
-                           config.seed);
+                           config.seed, &config.detection);
   }
+  if (mpi::is_root()) note_fast_kernel_fallback(source_params_json(config.source_params), io.err);
   if (o.resume && o.out.empty())
     throw ConfigError("resume", "--resume needs --out DIR (the checkpoints live beside it)");
   if (o.resume && mpi::distributed())
@@ -379,11 +380,10 @@ int run_train(const TrainOptions& o, Streams& io) {
       {"goal_sweep", o.goal_sweep},
       {"transfer_goals", nlohmann::json::array()},
       {"detection_task", config.detection_task}};
-  for (const auto& map : maps) config_json["envs"].push_back({{"name", map->name()}, {"text", map->to_text()}});
+  for (const auto& map : maps) config_json["envs"].push_back(map_config_json(*map));
   for (LearnerKind k : learners) config_json["learners"].push_back(std::string(learner_name(k)));
   for (Cell c : config.transfer_goals) config_json["transfer_goals"].push_back({c.row, c.col});
-  for (const auto& [name, p] : config.source_params)
-    for (const auto& [key, value] : p) config_json["source_params"][name][key] = value;
+  config_json["source_params"] = source_params_json(config.source_params);
 
   nlohmann::json doc = {{"command", "train"}, {"config", config_json}, {"envs", nlohmann::json::array()}};
   std::vector<std::vector<std::string>> csv = {{"env", "task", "goal_row", "goal_col", "optimal_steps", "options_from",

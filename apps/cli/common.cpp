@@ -15,6 +15,7 @@
 #include "subgoal/baselines/register.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/free_energy_fast.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/large_maps.hpp"
 #include "subgoal/room_generator.hpp"
@@ -154,14 +155,75 @@ void write_json(const std::string& path, const nlohmann::json& value) {
 
 std::string library_version() { return SUBGOAL_VERSION; }
 
+std::uint64_t fnv1a64(std::string_view text) noexcept {
+  std::uint64_t hash = 14695981039346656037ull;
+  for (const char c : text) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return hash;
+}
+
+nlohmann::json source_params_json(const SourceParams& params) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [source, p] : params) {
+    nlohmann::json entry = nlohmann::json::object();
+    for (const auto& [key, value] : p) entry[key] = value;
+    out[source] = entry;
+  }
+  return out;
+}
+
+nlohmann::json map_config_json(const GridMap& map) {
+  std::string text = map.to_text();
+  if (is_large_map_name(map.name())) {
+    // Only a map whose text is its name's generator output: a map file may carry any name.
+    try {
+      if (load_large_map(map.name()).to_text() == text)
+        return {{"name", map.name()}, {"generated", true}, {"text_fnv1a64", fmt::format("{:016x}", fnv1a64(text))}};
+    } catch (const ConfigError&) {  // a file's name in the large-map syntax that no generator gives
+    }
+  }
+  return {{"name", map.name()}, {"text", std::move(text)}};
+}
+
+namespace {
+/// The sources of a "source_params" object that ask for kernel=fast.
+std::vector<std::string> sources_asking_fast_kernel(const nlohmann::json& source_params) {
+  std::vector<std::string> names;
+  if (!source_params.is_object()) return names;
+  for (const auto& [source, params] : source_params.items())
+    if (params.is_object() && params.contains("kernel") && params["kernel"] == "fast") names.push_back(source);
+  return names;
+}
+}  // namespace
+
+std::string fast_kernel_fallback(const nlohmann::json& source_params) {
+  const std::vector<std::string> asking = sources_asking_fast_kernel(source_params);
+  if (asking.empty() || fast_kernel_available()) return {};
+  const char* why = cpu_has_fast_kernel() ? "SUBGOAL_FAST_KERNEL=off is set"
+                                          : "this CPU (or build) has no AVX2 + FMA, which the fast kernel needs";
+  return fmt::format("kernel=fast was asked for {}, but {}: the exact kernel runs (its results, its speed)",
+                     fmt::join(asking, ", "), why);
+}
+
+void note_fast_kernel_fallback(const nlohmann::json& source_params, std::ostream& err) {
+  const std::string note = fast_kernel_fallback(source_params);
+  if (!note.empty()) err << "note: " << note << "\n";
+}
+
 nlohmann::json make_manifest(const std::string& command, const std::vector<std::string>& argv,
                              const nlohmann::json& config) {
-  return {{"tool", "subgoal"},
-          {"version", library_version()},
-          {"command", command},
-          {"argv", argv},
-          {"config", config},
-          {"replay", "run `subgoal` with the arguments in argv (maps given by file are embedded in config)"}};
+  nlohmann::json manifest = {
+      {"tool", "subgoal"},
+      {"version", library_version()},
+      {"command", command},
+      {"argv", argv},
+      {"config", config},
+      {"replay", "run `subgoal` with the arguments in argv (maps given by file are embedded in config)"}};
+  if (config.is_object() && config.contains("source_params") &&
+      !sources_asking_fast_kernel(config["source_params"]).empty()) {
+    const std::string fallback = fast_kernel_fallback(config["source_params"]);
+    manifest["free_energy_kernel"] = fallback.empty() ? "fast" : "exact: " + fallback;
+  }
+  return manifest;
 }
 
 bool progress_enabled(std::ostream& err, int flag) {

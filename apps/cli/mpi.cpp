@@ -53,13 +53,6 @@ struct Status {
 
 [[maybe_unused]] std::vector<std::uint8_t> to_bytes(const std::string& text) { return {text.begin(), text.end()}; }
 
-/// 64-bit FNV-1a: the same on every machine (std::hash is not specified).
-[[maybe_unused]] std::uint64_t fnv1a(std::string_view text) {
-  std::uint64_t hash = 14695981039346656037ull;
-  for (const char c : text) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  return hash;
-}
-
 #ifdef SUBGOAL_WITH_MPI
 /// Waits until every rank got here, sleeping: Open MPI's blocking collectives poll and would keep a
 /// core busy on a rank that finished its share early, a core the ranks still working need.
@@ -240,7 +233,7 @@ void all_ready([[maybe_unused]] const std::function<std::string()>& configuratio
   if (s.stage != Stage::before_ready) return;
 #ifdef SUBGOAL_WITH_MPI
   // Before the stage moves on: should this throw, the rank still joins the agreement with its error.
-  const std::uint64_t hash = fnv1a(configuration());
+  const std::uint64_t hash = fnv1a64(configuration());
   s.stage = Stage::before_gather;
   const Status status = agree({}, hash);
   if (status.code != 0) {

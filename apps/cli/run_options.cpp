@@ -89,17 +89,11 @@ SweepConfig make_sweep(const RunOptions& o, std::vector<std::shared_ptr<const Gr
 
 nlohmann::json sweep_to_json(const SweepConfig& c) {
   nlohmann::json maps = nlohmann::json::array();
-  for (const auto& m : c.maps) maps.push_back({{"name", m->name()}, {"text", m->to_text()}});
-  nlohmann::json params = nlohmann::json::object();
-  for (const auto& [source, p] : c.source_params) {
-    nlohmann::json entry = nlohmann::json::object();
-    for (const auto& [k, v] : p) entry[k] = v;
-    params[source] = entry;
-  }
+  for (const auto& m : c.maps) maps.push_back(map_config_json(*m));
   const Schedule& s = c.run.sarsa.schedule;
   return {{"maps", maps},
           {"sources", c.sources},
-          {"source_params", params},
+          {"source_params", source_params_json(c.source_params)},
           {"slips", c.slips},
           {"runs", c.runs},
           {"seed", c.seed},

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "subgoal/error.hpp"
 
 namespace subgoal::baselines {
@@ -83,6 +85,17 @@ LaplacianOptionsSource::LaplacianOptionsSource(const SourceContext& context, Lap
       counts_(context.num_states()),
       scores_(static_cast<std::size_t>(context.num_states()), 0.0) {
   config_.validate();
+  // The solve would refuse a graph beyond the solver's limit (spectral.hpp) after the episodes
+  // ran: a run that could observe one is refused now, before any work.
+  const bool dense = config_.method == EigenMethod::dense;
+  const int limit = dense ? dense_vertex_limit : sparse_vertex_limit;
+  if (context.max_observed_states > limit)
+    throw ConfigError(
+        config_.family == LaplacianFamily::covering_options ? "covering-options" : "eigenoptions",
+        fmt::format("a run can observe up to {} distinct states (episodes x (steps per episode + 1), at most the "
+                    "map's {}), more than the {} eigen-solver's limit of {}; use fewer episodes, a lower "
+                    "--max-steps or a smaller map",
+                    context.max_observed_states, context.num_states(), dense ? "dense" : "sparse", limit));
 }
 
 void LaplacianOptionsSource::do_begin_episode(StateId start, const QTableView&) { counts_.mark_visited(start); }

@@ -10,6 +10,7 @@
 #include "subgoal/baselines/laplacian_options.hpp"
 #include "subgoal/baselines/spectral.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/experiment.hpp"
 
 using namespace subgoal;
 using namespace subgoal::baselines;
@@ -75,6 +76,45 @@ TEST_CASE("spectral scale: a source on a map beyond the dense limit reports the 
   config.method = EigenMethod::dense;
   LaplacianOptionsSource source(test::context_for(map), config);
   CHECK_THROWS_WITH_AS(test::feed_all_moves(source), doctest::Contains("dense solver's limit of 4096"), Error);
+}
+
+TEST_CASE("spectral scale: a run that could observe more states than the solver takes is refused up front") {
+  // observed_state_bound: episodes x (cap + 1), at most the map's states. 70 x 70 open map, 4900 states.
+  const auto map = test::parse_map(test::open_grid_text(70, 70));
+  DetectionRunConfig run;
+  run.episodes = 3;
+  run.max_steps = 9;
+  CHECK(observed_state_bound(*map, run) == 30);
+  run.episodes = 1000;
+  CHECK(observed_state_bound(*map, run) == 4900);
+  run.max_steps = 0;  // the map's cap (100 when it sets none)
+  run.episodes = 2;
+  CHECK(observed_state_bound(*map, run) == 2 * (default_episode_cap(*map) + 1));
+
+  for (LaplacianFamily family : {LaplacianFamily::eigenoptions, LaplacianFamily::covering_options}) {
+    LaplacianOptionsConfig config = LaplacianOptionsConfig::defaults(family);
+    SourceContext context = test::context_for(map);
+    context.max_observed_states = sparse_vertex_limit;  // at the limit: accepted
+    CHECK_NOTHROW(LaplacianOptionsSource(context, config));
+    context.max_observed_states = sparse_vertex_limit + 1;
+    const std::string name = family == LaplacianFamily::eigenoptions ? "eigenoptions" : "covering-options";
+    try {
+      LaplacianOptionsSource refused(context, config);
+      FAIL("no error");
+    } catch (const ConfigError& e) {
+      CHECK(e.parameter() == name);
+      CHECK(std::string(e.what()) ==
+            name + ": a run can observe up to 250001 distinct states (episodes x (steps per episode + 1), at most "
+                   "the map's 4900), more than the sparse eigen-solver's limit of 250000; use fewer episodes, a "
+                   "lower --max-steps or a smaller map");
+    }
+    config.method = EigenMethod::dense;
+    context.max_observed_states = dense_vertex_limit + 1;
+    CHECK_THROWS_WITH_AS(LaplacianOptionsSource(context, config), doctest::Contains("dense eigen-solver's limit of 4096"),
+                         ConfigError);
+    context.max_observed_states = 0;  // unknown (a replayed log): the solve checks the graph it gets
+    CHECK_NOTHROW(LaplacianOptionsSource(context, config));
+  }
 }
 
 TEST_CASE("spectral scale: recompute-every k solves only at episodes k, 2k, ...") {

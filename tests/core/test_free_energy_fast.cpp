@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -244,6 +245,24 @@ TEST_CASE("fast kernel: selected by kernel=fast, exact by default, exact where i
   CHECK(eight.kernel() == FreeEnergyKernel::exact);
   FreeEnergySource reference(SourceContext{m, 8, 1});
   const StateEvaluation a = eight.evaluate(3, 0.1), b = reference.evaluate(3, 0.1);
+  CHECK(a.main.free_energy == b.main.free_energy);
+  CHECK(a.aggregation.free_energy == b.aggregation.free_energy);
+}
+
+TEST_CASE("fast kernel: SUBGOAL_FAST_KERNEL=off switches it off for the sources made while it is set") {
+  const auto m = room("two-rooms");
+  const FreeEnergyConfig fast = FreeEnergyConfig::from_params({{"kernel", "fast"}});
+  ::setenv("SUBGOAL_FAST_KERNEL", "off", 1);
+  CHECK(fast_kernel_switched_off());
+  CHECK_FALSE(fast_kernel_available());
+  const FreeEnergySource off(SourceContext{m, 4, 1}, fast);
+  ::setenv("SUBGOAL_FAST_KERNEL", "on", 1);  // any other value leaves it on
+  CHECK_FALSE(fast_kernel_switched_off());
+  ::unsetenv("SUBGOAL_FAST_KERNEL");
+  CHECK_FALSE(fast_kernel_switched_off());
+  CHECK(fast_kernel_available() == cpu_has_fast_kernel());
+  CHECK(off.kernel() == FreeEnergyKernel::exact);  // chosen at construction, kept
+  const StateEvaluation a = off.evaluate(3, 0.1), b = FreeEnergySource(SourceContext{m, 4, 1}).evaluate(3, 0.1);
   CHECK(a.main.free_energy == b.main.free_energy);
   CHECK(a.aggregation.free_energy == b.aggregation.free_energy);
 }

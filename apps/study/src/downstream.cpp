@@ -260,7 +260,7 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
 
   // Every source name must exist and accept its parameters: create each once before any work.
   const std::shared_ptr<const GridMap> maps[1] = {base_map};
-  check_source_selection(registry, maps, config.sources, config.source_params, config.seed);
+  check_source_selection(registry, maps, config.sources, config.source_params, config.seed, &config.detection);
 
   DownstreamResult result;
   result.map_name = map.name();

@@ -91,10 +91,17 @@ std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner, s
   return history;
 }
 
+long long observed_state_bound(const GridMap& map, const DetectionRunConfig& config) {
+  const long long cap = config.max_steps > 0 ? config.max_steps : default_episode_cap(map);
+  return std::min<long long>(map.num_states(), static_cast<long long>(config.episodes) * (cap + 1));
+}
+
 void check_source_selection(const SourceRegistry& registry, std::span<const std::shared_ptr<const GridMap>> maps,
-                            std::span<const std::string> names, const SourceParams& params, std::uint64_t seed) {
+                            std::span<const std::string> names, const SourceParams& params, std::uint64_t seed,
+                            const DetectionRunConfig* run) {
   for (const auto& map : maps) {
-    const SourceContext probe{map, map->num_actions(), seed};
+    SourceContext probe{map, map->num_actions(), seed};
+    if (run != nullptr) probe.max_observed_states = observed_state_bound(*map, *run);
     for (const std::string& name : names) (void)registry.create(name, probe, params_of(params, name));
   }
   for (const auto& [name, values] : params)
@@ -107,7 +114,8 @@ NamedDetectionRun run_named_detection(const GridWorld& env, const SourceRegistry
                                       const DetectionRunConfig& config, std::uint64_t seed,
                                       std::span<TransitionObserver* const> observers) {
   NamedDetectionRun run{{}, Sarsa(env.num_states(), env.num_actions(), config.sarsa), {}};
-  const SourceContext context{env.map_ptr(), env.num_actions(), seed};
+  SourceContext context{env.map_ptr(), env.num_actions(), seed};
+  context.max_observed_states = observed_state_bound(env.map(), config);
   std::vector<SubgoalSource*> pointers;
   for (const std::string& name : names) {
     run.sources.push_back(registry.create(name, context, params_of(params, name)));

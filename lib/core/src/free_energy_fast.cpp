@@ -10,7 +10,9 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <string_view>
 #include <utility>
 
 #include "subgoal/thompson.hpp"
@@ -23,6 +25,11 @@
 #endif
 
 namespace subgoal {
+
+bool fast_kernel_switched_off() noexcept {
+  const char* value = std::getenv("SUBGOAL_FAST_KERNEL");
+  return value != nullptr && std::string_view(value) == "off";
+}
 
 static_assert(sizeof(ActionStats) == 4 * sizeof(double), "one ActionStats is one 4-lane vector {n, S1, S2, Q}");
 
@@ -377,32 +384,34 @@ SUBGOAL_AVX2 void policy4_from_out(const SpaceEvaluation* main, double epsilon, 
 
 }  // namespace
 
-bool fast_kernel_available() noexcept {
+bool cpu_has_fast_kernel() noexcept {
   static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   return available;
 }
 
+bool fast_kernel_available() noexcept { return cpu_has_fast_kernel() && !fast_kernel_switched_off(); }
+
 void detail::evaluate_space_fast(std::span<const ActionStats> stats, const SpaceEvaluation* main, double epsilon,
                                  const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
-  assert(stats.size() == 4 && fast_kernel_available());
+  assert(stats.size() == 4 && cpu_has_fast_kernel());
   evaluate_space4(stats.data(), main, epsilon, config, out);
 }
 
 void detail::space_policy_fast(const SpaceEvaluation* main, double epsilon, const FreeEnergyConfig& config,
                                SpaceEvaluation& out) noexcept {
-  assert(out.num_actions == 4 && fast_kernel_available());
+  assert(out.num_actions == 4 && cpu_has_fast_kernel());
   policy4_from_out(main, epsilon, config, out);
 }
 
 void detail::aggregation_space_fast(std::span<const ActionStats* const> rows, const SpaceEvaluation& main,
                                     double epsilon, const FreeEnergyConfig& config, SpaceEvaluation& out) noexcept {
-  assert(!rows.empty() && fast_kernel_available());
+  assert(!rows.empty() && cpu_has_fast_kernel());
   aggregation4(rows.data(), rows.size(), main, epsilon, config, out);
 }
 
 void detail::both_spaces_fast(std::span<const ActionStats* const> rows, double epsilon, const FreeEnergyConfig& config,
                               SpaceEvaluation& main, SpaceEvaluation& out) noexcept {
-  assert(!rows.empty() && main.num_actions == 4 && fast_kernel_available());
+  assert(!rows.empty() && main.num_actions == 4 && cpu_has_fast_kernel());
   both4(rows.data(), rows.size(), epsilon, config, main, out);
 }
 
@@ -410,6 +419,8 @@ void detail::fast_log4(const double* in, double* out) noexcept { log4_array(in, 
 void detail::fast_exp4(const double* in, double* out) noexcept { exp4_array(in, out); }
 
 #else  // no AVX2 kernel in this build: fast_kernel_available() is false and the source never calls these
+
+bool cpu_has_fast_kernel() noexcept { return false; }
 
 bool fast_kernel_available() noexcept { return false; }
 

@@ -105,10 +105,16 @@ Sarsa::Behaviour acting_behaviour(ActingMode acting, std::span<SubgoalSource* co
 using SourceParams = std::map<std::string, ParamMap, std::less<>>;
 
 /// Checks a selection before any work: every name is registered and accepts its parameters on
-/// every map (each source is created once), and no parameters are given for a source that is not
-/// selected. Throws ConfigError naming the source or parameter.
+/// every map (each source is created once, with max_observed_states from `run` when given), and no
+/// parameters are given for a source that is not selected. Throws ConfigError naming the source or
+/// parameter.
 void check_source_selection(const SourceRegistry& registry, std::span<const std::shared_ptr<const GridMap>> maps,
-                            std::span<const std::string> names, const SourceParams& params, std::uint64_t seed);
+                            std::span<const std::string> names, const SourceParams& params, std::uint64_t seed,
+                            const DetectionRunConfig* run = nullptr);
+
+/// The most distinct states a detection run with `config` can observe on `map`: an episode sees
+/// its start and one state per step, so episodes x (cap + 1), and never more than the map's states.
+long long observed_state_bound(const GridMap& map, const DetectionRunConfig& config);
 
 /// One detection run with named sources: its sources (after the last episode), learner and
 /// per-episode records.

@@ -13,9 +13,18 @@
 
 namespace subgoal {
 
-/// Whether this build has the fast kernel (an x86-64 GCC or Clang build) and the CPU running it
-/// has AVX2 and FMA. When false, `kernel=fast` runs the exact kernel.
+/// Whether this build has the fast kernel (an x86-64 GCC or Clang build), the CPU running it has
+/// AVX2 and FMA, and the kernel is not switched off (fast_kernel_switched_off). When false,
+/// `kernel=fast` runs the exact kernel; the CLI says so on stderr and in manifest.json.
 bool fast_kernel_available() noexcept;
+
+/// The build and CPU part of fast_kernel_available alone (asked of the CPU once per process).
+bool cpu_has_fast_kernel() noexcept;
+
+/// True when the environment variable SUBGOAL_FAST_KERNEL is `off` (read at every call): runs the
+/// exact kernel where `kernel=fast` is asked, to compare or to check the fallback on a CPU that
+/// has AVX2.
+bool fast_kernel_switched_off() noexcept;
 
 namespace detail {
 

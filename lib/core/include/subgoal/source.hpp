@@ -33,6 +33,11 @@ struct SourceContext {
   int num_actions = 4;
   std::uint64_t seed = 0;
   std::shared_ptr<const CompactGraph> graph = nullptr;  ///< the state graph when `map` is null
+  /// When positive, the most distinct states the source will observe (observed_state_bound of the
+  /// run; run_named_detection and check_source_selection with a run configuration set it). A source
+  /// whose cost grows with the observed graph refuses, when created, a bound beyond what it can
+  /// solve, so the run fails before its episodes and not after. 0 = unknown (a replayed log, Python).
+  long long max_observed_states = 0;
   int num_states() const noexcept { return map ? map->num_states() : graph->num_vertices(); }
 };
 
