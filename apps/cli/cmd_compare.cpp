@@ -359,9 +359,32 @@ int run_compare(CompareOptions o, Streams& io) {
 
   nlohmann::json doc = {{"command", "compare"}, {"config", sweep_to_json(config)}, {"metrics", metrics}};
   doc["intervals"] = interval_methods_json();
+  // Maps of more states than this keep their runs' per-state arrays (score maps, diagnostics) in
+  // .npy sidecars, as `detect` does: inline, the five score maps of two runs on a 10^6-state map
+  // made a 161 MB results.json. The built-in and generated rooms stay inline (docs/result-format.md).
+  constexpr int inline_state_limit = 65'536;
+  std::vector<std::string> names;
+  for (const auto& map : config.maps) names.push_back(map->name());
+  const std::vector<std::string> stems = unique_file_stems(names);
+  const std::vector<std::string> source_stems = unique_file_stems(sources);
+  const auto inline_states = [&](std::size_t m) { return config.maps[m]->num_states() <= inline_state_limit; };
+  const auto sidecar_infix = [&](std::size_t m, std::size_t p) {
+    return fmt::format("{}-p{}-", stems[m], slip_label(config.slips[p]));
+  };
   nlohmann::json runs = nlohmann::json::array();
-  for (const RunResult& run : result.runs) runs.push_back(run_json(config, run, o.save_history));
+  for (const RunResult& run : result.runs) {
+    const auto m = static_cast<std::size_t>(run.map_index), p = static_cast<std::size_t>(run.slip_index);
+    nlohmann::json rj = run_json(config, run, o.save_history, inline_states(m));
+    if (!inline_states(m)) point_at_state_sidecars(rj, run, sources, source_stems, sidecar_infix(m, p));
+    runs.push_back(std::move(rj));
+  }
   doc["runs"] = std::move(runs);
+  for (std::size_t m = 0; m < config.maps.size(); ++m)
+    if (!inline_states(m))
+      doc["coords"][config.maps[m]->name()] = {{"file", fmt::format("coords-{}.npy", stems[m])},
+                                               {"dtype", "int32"},
+                                               {"shape", {config.maps[m]->num_states(), 2}},
+                                               {"columns", {"row", "col"}}};
 
   // Generated maps: the table pooled over maps with the count-matched chance level (docs/held-out.md).
   std::string pooled_table;
@@ -405,13 +428,21 @@ int run_compare(CompareOptions o, Streams& io) {
     output->write("results.json", doc.dump(1) + "\n");
     output->write("results.csv", format_csv(csv));
     if (!pooled_csv.empty()) output->write("pooled.csv", format_csv(pooled_csv));
+    for (std::size_t m = 0; m < config.maps.size(); ++m) {
+      if (inline_states(m)) continue;
+      output->write(fmt::format("coords-{}.npy", stems[m]), coords_npy(*config.maps[m]));
+      for (std::size_t p = 0; p < config.slips.size(); ++p) {
+        std::vector<const RunResult*> setting;
+        for (std::size_t r = 0; r < static_cast<std::size_t>(config.runs); ++r)
+          setting.push_back(&result.runs[(m * config.slips.size() + p) * static_cast<std::size_t>(config.runs) + r]);
+        for (const auto& [name, bytes] : state_sidecars(setting, source_stems, sidecar_infix(m, p)))
+          output->write(name, bytes);
+      }
+    }
     output->write("manifest.json",
                   make_manifest("compare", argv_without_resume(io.argv), sweep_to_json(config)).dump(1) + "\n");
     // A figure per room and slip (the paper's Figure 9): a panel per source with its scaled score
     // map, the ground truth and its detected subgoals, for run 0.
-    std::vector<std::string> names;
-    for (const auto& map : config.maps) names.push_back(map->name());
-    const std::vector<std::string> stems = unique_file_stems(names);
     Report report;
     report.title = fmt::format("subgoal compare: {} sources on {} rooms x {} slip levels", sources.size(),
                                config.maps.size(), config.slips.size());

@@ -107,14 +107,8 @@ int run_detect(const DetectOptions& o, Streams& io) {
       {"source", "run", "seed", "tolerance", "detected", "correct", "precision", "recall", "f1", "path_recall"}};
   for (const RunResult& run : result.runs) {
     nlohmann::json rj = run_json(config, run, true, states_in_json);
+    if (!states_in_json) point_at_state_sidecars(rj, run, sources, source_stems, "");
     for (std::size_t k = 0; k < sources.size(); ++k) {
-      if (!states_in_json) {
-        nlohmann::json& entry = rj["sources"][sources[k]];
-        entry["scores"] = {{"file", fmt::format("scores-{}.npy", source_stems[k])}, {"row", run.run}};
-        for (const NamedMap& d : run.diagnostics[k])
-          entry["diagnostics"][d.name] = {
-              {"file", fmt::format("diagnostics-{}-{}.npy", source_stems[k], file_stem(d.name))}, {"row", run.run}};
-      }
       std::vector<Cell> cells;
       for (StateId s : run.history[k].back().subgoals) cells.push_back(map->cell(s));
       nlohmann::json metrics = nlohmann::json::object();
@@ -141,29 +135,10 @@ int run_detect(const DetectOptions& o, Streams& io) {
     output->write("result.json", doc.dump(1) + "\n");
     output->write("manifest.json", make_manifest("detect", o.argv, sweep_to_json(config)).dump(1) + "\n");
     if (!states_in_json) {
-      std::vector<std::int32_t> coords;
-      coords.reserve(2 * n);
-      for (StateId s = 0; s < map->num_states(); ++s) {
-        coords.push_back(map->cell(s).row);
-        coords.push_back(map->cell(s).col);
-      }
-      output->write("coords.npy", npy_int32(coords, {n, 2}));
-      const std::size_t runs = result.runs.size();
-      std::vector<double> table;
-      for (std::size_t k = 0; k < sources.size(); ++k) {
-        table.clear();
-        for (const RunResult& run : result.runs)
-          table.insert(table.end(), run.final_scores[k].begin(), run.final_scores[k].end());
-        output->write(fmt::format("scores-{}.npy", source_stems[k]), npy_float64(table, {runs, n}));
-        for (std::size_t d = 0; d < result.runs.front().diagnostics[k].size(); ++d) {
-          table.clear();
-          for (const RunResult& run : result.runs)
-            table.insert(table.end(), run.diagnostics[k][d].values.begin(), run.diagnostics[k][d].values.end());
-          const std::string& name = result.runs.front().diagnostics[k][d].name;
-          output->write(fmt::format("diagnostics-{}-{}.npy", source_stems[k], file_stem(name)),
-                        npy_float64(table, {runs, table.size() / runs}));
-        }
-      }
+      output->write("coords.npy", coords_npy(*map));
+      std::vector<const RunResult*> runs;
+      for (const RunResult& run : result.runs) runs.push_back(&run);
+      for (const auto& [name, bytes] : state_sidecars(runs, source_stems, "")) output->write(name, bytes);
     }
     for (std::size_t k = 0; k < sources.size(); ++k) {
       const RunResult& first = result.runs.front();

@@ -1,8 +1,12 @@
 #include "cli/result_json.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 #include <fmt/format.h>
+
+#include "cli/npy.hpp"
+#include "cli/validate.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -93,6 +97,53 @@ nlohmann::json run_json(const SweepConfig& config, const RunResult& run, bool wi
   }
   out["sources"] = sources;
   return out;
+}
+
+void point_at_state_sidecars(nlohmann::json& run_doc, const RunResult& run, const std::vector<std::string>& sources,
+                             const std::vector<std::string>& source_stems, const std::string& infix) {
+  for (std::size_t k = 0; k < sources.size(); ++k) {
+    nlohmann::json& entry = run_doc["sources"][sources[k]];
+    entry["scores"] = {{"file", fmt::format("scores-{}{}.npy", infix, source_stems[k])}, {"row", run.run}};
+    for (const NamedMap& d : run.diagnostics[k])
+      entry["diagnostics"][d.name] = {
+          {"file", fmt::format("diagnostics-{}{}-{}.npy", infix, source_stems[k], file_stem(d.name))},
+          {"row", run.run}};
+  }
+}
+
+std::vector<std::pair<std::string, std::string>> state_sidecars(std::span<const RunResult* const> runs,
+                                                                const std::vector<std::string>& source_stems,
+                                                                const std::string& infix) {
+  std::vector<std::pair<std::string, std::string>> files;
+  if (runs.empty()) return files;
+  const std::size_t rows = runs.size();
+  std::vector<double> table;
+  for (std::size_t k = 0; k < source_stems.size(); ++k) {
+    table.clear();
+    for (const RunResult* run : runs)
+      table.insert(table.end(), run->final_scores[k].begin(), run->final_scores[k].end());
+    files.emplace_back(fmt::format("scores-{}{}.npy", infix, source_stems[k]),
+                       npy_float64(table, {rows, table.size() / rows}));
+    for (std::size_t d = 0; d < runs.front()->diagnostics[k].size(); ++d) {
+      table.clear();
+      for (const RunResult* run : runs)
+        table.insert(table.end(), run->diagnostics[k][d].values.begin(), run->diagnostics[k][d].values.end());
+      files.emplace_back(fmt::format("diagnostics-{}{}-{}.npy", infix, source_stems[k],
+                                     file_stem(runs.front()->diagnostics[k][d].name)),
+                         npy_float64(table, {rows, table.size() / rows}));
+    }
+  }
+  return files;
+}
+
+std::string coords_npy(const GridMap& map) {
+  std::vector<std::int32_t> coords;
+  coords.reserve(2 * static_cast<std::size_t>(map.num_states()));
+  for (StateId s = 0; s < map.num_states(); ++s) {
+    coords.push_back(map.cell(s).row);
+    coords.push_back(map.cell(s).col);
+  }
+  return npy_int32(coords, {static_cast<std::size_t>(map.num_states()), 2});
 }
 
 }  // namespace subgoal::cli

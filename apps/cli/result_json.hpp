@@ -2,6 +2,11 @@
 /// \file result_json.hpp
 /// JSON views of sweep results, shared by `detect` and `compare`.
 
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "subgoal/study/sweep.hpp"
@@ -19,6 +24,20 @@ nlohmann::json metric_json(const SweepConfig& config, const MetricRow& row);
 /// `with_states = false` leaves out the per-state arrays (scores, diagnostics) for a sidecar.
 nlohmann::json run_json(const SweepConfig& config, const RunResult& run, bool with_history = true,
                         bool with_states = true);
+/// Points a run's JSON (from run_json with `with_states = false`) at its rows of the sidecars
+/// that state_sidecars writes: `sources[k].scores` = {"file": "scores-{infix}{stem}.npy", "row":
+/// run.run}, and the same for each diagnostic (`diagnostics-{infix}{stem}-{name}.npy`).
+void point_at_state_sidecars(nlohmann::json& run_doc, const RunResult& run, const std::vector<std::string>& sources,
+                             const std::vector<std::string>& source_stems, const std::string& infix);
+/// The sidecars of `runs` (one setting: same map, row r = the run with run.run = r), as (file
+/// name, .npy bytes): per source a float64 (runs, states) table of the final scores and one per
+/// diagnostic, named as point_at_state_sidecars says (docs/result-format.md).
+std::vector<std::pair<std::string, std::string>> state_sidecars(std::span<const RunResult* const> runs,
+                                                                const std::vector<std::string>& source_stems,
+                                                                const std::string& infix);
+/// coords.npy: int32 (states, 2), the row and column of each state id.
+std::string coords_npy(const GridMap& map);
+
 /// A cell list as [[row, col], ...].
 nlohmann::json cells_json(const GridMap& map, const SubgoalList& list);
 /// "(r,c) (r,c) ..." for tables.

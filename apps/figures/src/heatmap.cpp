@@ -427,14 +427,43 @@ void draw_heatmap(Canvas& c, const GridHeatmap& s, const FullLayout& f) {
   };
   if (s.start && inside(s, *s.start)) letter(*s.start, "S");
   if (s.goal && inside(s, *s.goal)) letter(*s.goal, "G");
-  for (Cell g : s.ground_truth) {
-    if (!inside(s, g)) continue;
-    const double x = L.grid_x + g.col * cs, y = L.grid_y + g.row * cs;
-    c.stroke_rect(x + 0.18 * cs, y + 0.18 * cs, 0.64 * cs, 0.64 * cs, white, 0.14 * cs);
-    c.stroke_rect(x + 0.06 * cs, y + 0.06 * cs, 0.88 * cs, 0.88 * cs, black, 0.08 * cs);
+  if (n <= raster_cells) {
+    for (Cell g : s.ground_truth) {
+      if (!inside(s, g)) continue;
+      const double x = L.grid_x + g.col * cs, y = L.grid_y + g.row * cs;
+      c.stroke_rect(x + 0.18 * cs, y + 0.18 * cs, 0.64 * cs, 0.64 * cs, white, 0.14 * cs);
+      c.stroke_rect(x + 0.06 * cs, y + 0.06 * cs, 0.88 * cs, 0.88 * cs, black, 0.08 * cs);
+    }
+    for (Cell g : s.subgoals)
+      if (inside(s, g)) c.circle(cx(g.col), cy(g.row), 0.27 * cs, vermillion, white, 0.08 * cs);
+  } else {
+    // Large maps can have tens of thousands of markers (24,000 doorway cells at 10^6 states): each
+    // kind is one path, stroked or filled once, so the SVG holds a handful of elements, not 50,000.
+    const auto frames = [&](double inset, Rgb colour, double width) {
+      cairo_new_path(cr);
+      for (Cell g : s.ground_truth)
+        if (inside(s, g))
+          cairo_rectangle(cr, L.grid_x + (g.col + inset) * cs, L.grid_y + (g.row + inset) * cs, (1 - 2 * inset) * cs,
+                          (1 - 2 * inset) * cs);
+      c.color(colour);
+      c.line_width(width);
+      c.dash(0);
+      cairo_stroke(cr);
+    };
+    frames(0.18, white, 0.14 * cs);
+    frames(0.06, black, 0.08 * cs);
+    cairo_new_path(cr);
+    for (Cell g : s.subgoals)
+      if (inside(s, g)) {
+        cairo_new_sub_path(cr);
+        cairo_arc(cr, cx(g.col), cy(g.row), 0.27 * cs, 0, 2 * std::numbers::pi);
+      }
+    c.color(vermillion);
+    cairo_fill_preserve(cr);
+    c.color(white);
+    c.line_width(0.08 * cs);
+    cairo_stroke(cr);
   }
-  for (Cell g : s.subgoals)
-    if (inside(s, g)) c.circle(cx(g.col), cy(g.row), 0.27 * cs, vermillion, white, 0.08 * cs);
   if (!s.title.empty()) {
     c.font(title_size, true);
     c.color(black);
