@@ -1,6 +1,7 @@
 // Per-step cost of the core: plain SARSA, SARSA with the free-energy source, and the per-episode
 // Otsu + NMS post-processing; the large-map bar (docs/performance.md, "Large maps"): a 10^6-state
-// open map against four-rooms, side by side, and the per-episode metrics on rooms-1e6. Run: build/apps/bench_core --benchmark_min_time=1
+// open map against four-rooms, side by side, and the per-episode metrics on rooms-1e6. Run: build/apps/bench_core
+// --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

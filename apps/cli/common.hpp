@@ -13,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "subgoal/grid_world.hpp"
 #include "subgoal/experiment.hpp"
+#include "subgoal/grid_world.hpp"
 #include "subgoal/source.hpp"
 
 namespace subgoal::cli {

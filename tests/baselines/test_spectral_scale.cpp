@@ -104,14 +104,15 @@ TEST_CASE("spectral scale: a run that could observe more states than the solver 
     } catch (const ConfigError& e) {
       CHECK(e.parameter() == name);
       CHECK(std::string(e.what()) ==
-            name + ": a run can observe up to 250001 distinct states (episodes x (steps per episode + 1), at most "
-                   "the map's 4900), more than the sparse eigen-solver's limit of 250000; use fewer episodes, a "
-                   "lower --max-steps or a smaller map");
+            name +
+                ": a run can observe up to 250001 distinct states (episodes x (steps per episode + 1), at most "
+                "the map's 4900), more than the sparse eigen-solver's limit of 250000; use fewer episodes, a "
+                "lower --max-steps or a smaller map");
     }
     config.method = EigenMethod::dense;
     context.max_observed_states = dense_vertex_limit + 1;
-    CHECK_THROWS_WITH_AS(LaplacianOptionsSource(context, config), doctest::Contains("dense eigen-solver's limit of 4096"),
-                         ConfigError);
+    CHECK_THROWS_WITH_AS(LaplacianOptionsSource(context, config),
+                         doctest::Contains("dense eigen-solver's limit of 4096"), ConfigError);
     context.max_observed_states = 0;  // unknown (a replayed log): the solve checks the graph it gets
     CHECK_NOTHROW(LaplacianOptionsSource(context, config));
   }

@@ -251,8 +251,7 @@ TEST_CASE("metrics: a truth index checks that every doorway has its shortest-pat
   GroundTruth truth;
   truth.doorways = {{{1, 1}}, {{2, 2}}};
   truth.on_shortest_path = {true};
-  CHECK_THROWS_WITH_AS(TruthIndex{truth}, "TruthIndex: 2 doorways but 1 on-shortest-path flags",
-                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(TruthIndex{truth}, "TruthIndex: 2 doorways but 1 on-shortest-path flags", std::invalid_argument);
 }
 
 TEST_CASE("metrics: subgoal_change_rate") {

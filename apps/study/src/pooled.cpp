@@ -55,8 +55,8 @@ std::vector<PooledRow> pool_over_maps(const SweepConfig& config, const SweepResu
               run.history[static_cast<std::size_t>(k)][static_cast<std::size_t>(episode - 1)].subgoals;
           std::vector<Cell> cells;
           for (StateId s : list) cells.push_back(map.cell(s));
-          const ChanceScore chance =
-              count_matched_chance(map, ground_truth, static_cast<int>(cells.size()), 32, derive_seed(run.seed, cells.size()));
+          const ChanceScore chance = count_matched_chance(map, ground_truth, static_cast<int>(cells.size()), 32,
+                                                          derive_seed(run.seed, cells.size()));
           for (int tol = 0; tol < 2; ++tol) {
             const DetectionScore s = score_detection(cells, truth, tol);
             sum[f1][tol] += s.f1;

@@ -69,8 +69,7 @@ GroundTruth GroundTruth::from(const GridWorld& env) {
   return truth;
 }
 
-TruthIndex::TruthIndex(const GroundTruth& truth)
-    : on_shortest_path_(truth.on_shortest_path), goal_(truth.goal) {
+TruthIndex::TruthIndex(const GroundTruth& truth) : on_shortest_path_(truth.on_shortest_path), goal_(truth.goal) {
   if (truth.on_shortest_path.size() != truth.doorways.size())
     throw std::invalid_argument(fmt::format("TruthIndex: {} doorways but {} on-shortest-path flags",
                                             truth.doorways.size(), truth.on_shortest_path.size()));
@@ -86,8 +85,10 @@ TruthIndex::TruthIndex(const GroundTruth& truth)
 void TruthIndex::doorways_near(Cell c, int tolerance, std::vector<int>& out) const {
   if (tolerance < 0) return;
   // The window [row - t, row + t] x [col - t, col + t], row by row (64-bit: t may be huge).
-  const long long row_lo = static_cast<long long>(c.row) - tolerance, row_hi = static_cast<long long>(c.row) + tolerance;
-  const long long col_lo = static_cast<long long>(c.col) - tolerance, col_hi = static_cast<long long>(c.col) + tolerance;
+  const long long row_lo = static_cast<long long>(c.row) - tolerance,
+                  row_hi = static_cast<long long>(c.row) + tolerance;
+  const long long col_lo = static_cast<long long>(c.col) - tolerance,
+                  col_hi = static_cast<long long>(c.col) + tolerance;
   auto it = std::partition_point(cells_.begin(), cells_.end(), [&](const Entry& e) { return e.cell.row < row_lo; });
   while (it != cells_.end() && it->cell.row <= row_hi) {
     const int row = it->cell.row;
@@ -117,8 +118,7 @@ DetectionScore score_detection(std::span<const Cell> detected, const TruthIndex&
   s.precision = s.detected > 0 ? static_cast<double>(s.correct) / s.detected : 0.0;
   s.recall = truth.num_doorways() == 0 ? 0.0 : static_cast<double>(s.doorways_hit) / truth.num_doorways();
   s.f1 = s.precision + s.recall > 0.0 ? 2.0 * s.precision * s.recall / (s.precision + s.recall) : 0.0;
-  s.path_recall =
-      truth.num_path_doorways() > 0 ? static_cast<double>(path_hits) / truth.num_path_doorways() : 0.0;
+  s.path_recall = truth.num_path_doorways() > 0 ? static_cast<double>(path_hits) / truth.num_path_doorways() : 0.0;
   return s;
 }
 
