@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "cli/command.hpp"
 
 namespace subgoal::testing {
@@ -26,9 +28,11 @@ inline CliResult run_cli(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-/// A path under the temporary directory that does not exist yet.
+/// A path under the temporary directory that does not exist yet. The process id keeps two suites
+/// running at once (two checkouts, two build trees) out of each other's folders.
 inline std::filesystem::path fresh_dir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("subgoal-test-" + name);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("subgoal-test-" + std::to_string(::getpid()) + "-" + name);
   std::filesystem::remove_all(dir);
   return dir;
 }

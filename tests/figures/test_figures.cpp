@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "subgoal/error.hpp"
 #include "subgoal/figures/figure.hpp"
 #include "subgoal/figures/grid.hpp"
@@ -32,7 +34,8 @@ int distance(fig::Rgb a, fig::Rgb b) {
 }
 
 std::filesystem::path scratch_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("subgoal-figures-" + name);
+  auto dir = std::filesystem::temp_directory_path() /
+             ("subgoal-figures-" + std::to_string(::getpid()) + "-" + name);  // two suites at once: own folders
   std::filesystem::create_directories(dir);
   return dir;
 }

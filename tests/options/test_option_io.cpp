@@ -1,6 +1,9 @@
 // Options as JSON: round trips, the recorded fields, and every way a file can be wrong.
 #include <filesystem>
 #include <limits>
+#include <string>
+
+#include <unistd.h>
 
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
@@ -150,7 +153,9 @@ TEST_CASE("a custom option with stochastic termination round-trips") {
 
 TEST_CASE("save_options and load_options go through a file") {
   const GridMap map = corridor_map();
-  const auto path = (std::filesystem::temp_directory_path() / "subgoal-test-options.json").string();
+  const auto path =
+      (std::filesystem::temp_directory_path() / ("subgoal-test-options-" + std::to_string(::getpid()) + ".json"))
+          .string();
   save_options(path, corridor_options(), map);
   CHECK(load_options(path, &map) == corridor_options());
   std::filesystem::remove(path);
