@@ -179,8 +179,14 @@ TEST_CASE("malformed option files are rejected with the field that is wrong") {
       CHECK(e.line() == 2);
     }
   }
-  SUBCASE("wrong format name") {
-    CHECK_THROWS_AS(options_from_json(broken([](json& d) { d["format"] = "other"; })), ParseError);
+  SUBCASE("wrong format name: an error of the whole document, so no line and column") {
+    try {
+      options_from_json(broken([](json& d) { d["format"] = "other"; }), "opts.json");
+      FAIL("no exception");
+    } catch (const ParseError& e) {
+      CHECK(e.line() == 0);
+      CHECK(std::string(e.what()).rfind("opts.json: ", 0) == 0);
+    }
   }
   SUBCASE("a missing field names it") {
     try {

@@ -28,13 +28,16 @@ class ConfigError : public Error {
 /// A malformed map or data file; `what()` reads "file:line:column: message".
 class ParseError : public Error {
  public:
+  /// The message is "file:line:column: message", or "file: message" when `line` is 0 (the problem
+  /// concerns the whole file, e.g. a missing key of a JSON document).
   ParseError(std::string file, int line, int column, const std::string& message)
-      : Error(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + message),
+      : Error(line > 0 ? file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + message
+                       : file + ": " + message),
         file_(std::move(file)),
         line_(line),
         column_(column) {}
   const std::string& file() const noexcept { return file_; }
-  /// 1-based line number.
+  /// 1-based line number (0 when the problem concerns the whole file).
   int line() const noexcept { return line_; }
   /// 1-based column number (0 when the problem concerns the whole line or file).
   int column() const noexcept { return column_; }
