@@ -92,9 +92,9 @@ LaplacianOptionsSource::LaplacianOptionsSource(const SourceContext& context, Lap
   if (context.max_observed_states > limit)
     throw ConfigError(
         config_.family == LaplacianFamily::covering_options ? "covering-options" : "eigenoptions",
-        fmt::format("a run can observe up to {} distinct states (episodes x (steps per episode + 1), at most the "
-                    "map's {}), more than the {} eigen-solver's limit of {}; use fewer episodes, a lower "
-                    "--max-steps or a smaller map",
+        fmt::format("the run's experience can reach {} distinct states (of the map's {}), more than the {} "
+                    "eigen-solver's limit of {}; use fewer episodes or steps per episode (--episodes, --max-steps), "
+                    "a shorter log or a smaller map",
                     context.max_observed_states, context.num_states(), dense ? "dense" : "sparse", limit));
 }
 

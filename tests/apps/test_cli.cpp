@@ -223,12 +223,12 @@ TEST_CASE("cli: bad arguments exit 2 with a one-line message naming the paramete
       {{"compare", "--sources", "free-energy", "--checkpoints", "99", "--episodes", "5"}, "checkpoints"},
       // 600 x (500 + 1) states could be observed on a 10^6-state map: beyond the eigen-solver.
       {{"detect", "--env", "open-1e6", "--source", "eigenoptions", "--episodes", "600"},
-       "eigenoptions: a run can observe up to 300600 distinct states"},
+       "eigenoptions: the run's experience can reach 300600 distinct states"},
       {{"compare", "--envs", "none,rooms-1e6", "--sources", "covering-options", "--episodes", "5", "--max-steps",
         "60000"},
-       "covering-options: a run can observe up to 300005 distinct states"},
+       "covering-options: the run's experience can reach 300005 distinct states"},
       {{"train", "--envs", "none,rooms-1e6", "--sources", "eigenoptions", "--detection-episodes", "600"},
-       "eigenoptions: a run can observe up to"},
+       "eigenoptions: the run's experience can reach"},
       {{"no-such-command"}, "no-such-command"},
   };
   for (const Case& c : cases) {

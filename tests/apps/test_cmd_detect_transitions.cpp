@@ -2,8 +2,12 @@
 // scores bit for bit; bad files exit 2 naming the line and column.
 #include <doctest/doctest.h>
 
+#include <cstdint>
 #include <fstream>
+#include <string>
+#include <vector>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_test_helpers.hpp"
@@ -69,4 +73,45 @@ TEST_CASE("cli: detect --transitions with a bad file exits 2 naming the line and
       run_cli({"detect", "--env", "two-rooms", "--runs", "2", "--transitions", (dir / "bad.csv").string()});
   CHECK(runs.code == 2);
   CHECK(runs.err.find("runs") != std::string::npos);
+}
+
+TEST_CASE("cli: detect --transitions refuses, before the replay, a log whose graph is beyond the eigen-solver") {
+  // 125,001 one-step episodes with fresh states on both sides: 250,002 distinct states on a
+  // 250,500-state map, more than the sparse solver's 250,000; 125,000 of them (250,000) are accepted.
+  const auto dir = fresh_dir("detect-transitions-spectral");
+  std::filesystem::create_directories(dir);
+  auto log_of = [&](int rows) {
+    std::string text = "episode,state,action,reward,next_state,terminated,truncated\n";
+    for (int i = 0; i < rows; ++i) text += fmt::format("{},{},0,-1,{},0,1\n", i, 2 * i, 2 * i + 1);
+    const std::string path = (dir / fmt::format("log{}.csv", rows)).string();
+    write_file_atomically(path, text);
+    return path;
+  };
+  const std::vector<std::string> args = {"detect",       "--env",         "open:501x500", "--source",
+                                         "eigenoptions", "--no-progress", "--transitions"};
+  auto refused = args, accepted = args;
+  refused.push_back(log_of(125'001));
+  accepted.push_back(log_of(125'000));
+  // No solve within the log (the accepted graph would take seconds): only the refusal is tested.
+  accepted.insert(accepted.end(), {"--param", "eigenoptions.recompute-every=1000000", "--format", "csv"});
+  const CliResult r = run_cli(refused);
+  CHECK(r.code == 2);
+  CHECK(r.err ==
+        "error: eigenoptions: the run's experience can reach 250002 distinct states (of the map's 250500), more than "
+        "the sparse eigen-solver's limit of 250000; use fewer episodes or steps per episode (--episodes, "
+        "--max-steps), a shorter log or a smaller map\n");
+  CHECK(r.out.empty());
+  const CliResult a = run_cli(accepted);
+  CAPTURE(a.err);
+  CHECK(a.code == 0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("count_observed_states counts the distinct states of both state columns") {
+  const std::vector<std::int64_t> episode{0, 0, 1}, state{3, 4, 3}, action{0, 1, 2}, next_state{4, 7, 3};
+  const std::vector<double> reward{0, 0, 0};
+  const std::vector<std::uint8_t> flags{0, 0, 0};
+  const ExperienceColumns log{episode, state, action, reward, next_state, flags, flags, {}};
+  CHECK(count_observed_states(log, 8) == 3);  // {3, 4, 7}
+  CHECK(count_observed_states(ExperienceColumns{}, 8) == 0);
 }

@@ -11,6 +11,7 @@
 #include "subgoal/baselines/spectral.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/experiment.hpp"
+#include "subgoal/large_maps.hpp"
 
 using namespace subgoal;
 using namespace subgoal::baselines;
@@ -91,9 +92,10 @@ TEST_CASE("spectral scale: a run that could observe more states than the solver 
   run.episodes = 2;
   CHECK(observed_state_bound(*map, run) == 2 * (default_episode_cap(*map) + 1));
 
+  const auto big = std::make_shared<const GridMap>(load_large_map("open:501x500"));  // 250,500 states
   for (LaplacianFamily family : {LaplacianFamily::eigenoptions, LaplacianFamily::covering_options}) {
     LaplacianOptionsConfig config = LaplacianOptionsConfig::defaults(family);
-    SourceContext context = test::context_for(map);
+    SourceContext context = test::context_for(big);
     context.max_observed_states = sparse_vertex_limit;  // at the limit: accepted
     CHECK_NOTHROW(LaplacianOptionsSource(context, config));
     context.max_observed_states = sparse_vertex_limit + 1;
@@ -105,9 +107,9 @@ TEST_CASE("spectral scale: a run that could observe more states than the solver 
       CHECK(e.parameter() == name);
       CHECK(std::string(e.what()) ==
             name +
-                ": a run can observe up to 250001 distinct states (episodes x (steps per episode + 1), at most "
-                "the map's 4900), more than the sparse eigen-solver's limit of 250000; use fewer episodes, a "
-                "lower --max-steps or a smaller map");
+                ": the run's experience can reach 250001 distinct states (of the map's 250500), more than the "
+                "sparse eigen-solver's limit of 250000; use fewer episodes or steps per episode (--episodes, "
+                "--max-steps), a shorter log or a smaller map");
     }
     config.method = EigenMethod::dense;
     context.max_observed_states = dense_vertex_limit + 1;

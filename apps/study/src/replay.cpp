@@ -16,7 +16,8 @@ SweepResult replay_detection(const SweepConfig& config, const SourceRegistry& re
   for (int c : config.checkpoints)
     if (c < 1 || c > episodes)
       throw ConfigError("checkpoints", fmt::format("{} is outside [1, {}] (the episodes in the log)", c, episodes));
-  const SourceContext context{map, map->num_actions(), config.seed};
+  SourceContext context{map, map->num_actions(), config.seed};
+  context.max_observed_states = count_observed_states(log, map->num_states());  // exact for a log
   std::vector<std::unique_ptr<SubgoalSource>> owned;
   std::vector<SubgoalSource*> sources;
   for (const std::string& name : config.sources) {

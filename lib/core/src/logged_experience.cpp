@@ -269,6 +269,21 @@ int count_episodes(const ExperienceColumns& log) noexcept {
   return episodes;
 }
 
+long long count_observed_states(const ExperienceColumns& log, int num_states) {
+  std::vector<bool> seen(static_cast<std::size_t>(num_states), false);
+  long long distinct = 0;
+  auto see = [&](std::int64_t s) {
+    if (seen[static_cast<std::size_t>(s)]) return;
+    seen[static_cast<std::size_t>(s)] = true;
+    ++distinct;
+  };
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    see(log.state[i]);
+    see(log.next_state[i]);
+  }
+  return distinct;
+}
+
 namespace {
 constexpr std::array<std::string_view, 8> csv_columns = {"episode",    "state",      "action",    "reward",
                                                          "next_state", "terminated", "truncated", "next_action"};

@@ -159,6 +159,11 @@ LoggedExperience record_sarsa_experience(const GridWorld& env, const DetectionRu
 /// Number of episodes in a log (distinct contiguous episode indices).
 int count_episodes(const ExperienceColumns& log) noexcept;
 
+/// Number of distinct states among the log's `state` and `next_state` columns: what a source
+/// replaying it observes (SourceContext::max_observed_states). Precondition: the log is valid
+/// for `num_states` (validate_experience). O(rows + num_states).
+long long count_observed_states(const ExperienceColumns& log, int num_states);
+
 /// Parses a CSV transition log (docs/transitions-format.md): a header naming at least the seven
 /// columns episode,state,action,reward,next_state,terminated,truncated (any order; optional
 /// next_action; other columns rejected), then one row per transition; flags are 0/1 or
