@@ -1,9 +1,9 @@
 #include "cli/common.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <unistd.h>
@@ -18,6 +18,7 @@
 #include "subgoal/free_energy_fast.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/large_maps.hpp"
+#include "subgoal/parse_number.hpp"
 #include "subgoal/room_generator.hpp"
 
 #ifndef SUBGOAL_VERSION
@@ -137,13 +138,12 @@ std::vector<double> parse_real_list(const std::string& parameter, const std::str
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
-    double v = 0.0;
-    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
-    if (item.empty() || ec != std::errc() || end != item.data() + item.size())
+    const std::optional<double> v = parse_whole_number<double>(item);
+    if (!v)
       throw ConfigError(parameter,
                         fmt::format("'{}' is not a number (allowed range [{}, {}])", escape_for_message(item), lo, hi));
-    require_in_range(parameter.c_str(), v, lo, hi);
-    out.push_back(v);
+    require_in_range(parameter.c_str(), *v, lo, hi);
+    out.push_back(*v);
   }
   if (out.empty()) throw ConfigError(parameter, "the list is empty");
   return out;

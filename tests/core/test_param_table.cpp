@@ -1,10 +1,16 @@
 // The parameter tables of the core configs (subgoal/param_table.hpp): the facility on a tiny
-// hand-written table, then FreeEnergyConfig and PostprocessConfig checked key by key.
+// hand-written table, then FreeEnergyConfig and PostprocessConfig checked key by key; the
+// whole-text number rule every reader shares (parse_number.hpp).
 #include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <string_view>
 
 #include "../param_table_checks.hpp"
 #include "subgoal/free_energy.hpp"
 #include "subgoal/param_table.hpp"
+#include "subgoal/parse_number.hpp"
 #include "subgoal/postprocess.hpp"
 
 using namespace subgoal;
@@ -116,4 +122,24 @@ TEST_CASE("param table: PostprocessConfig checks its keys in validate()") {
   std::vector<std::string> keys;
   for (const auto& d : describe_params(PostprocessConfig{})) keys.push_back(d.key);
   CHECK(keys == std::vector<std::string>{"nms-radius", "nms", "otsu"});
+}
+
+TEST_CASE("parse_whole_number: the whole text is one number of the type, or nothing") {
+  CHECK(parse_whole_number<int>("12") == 12);
+  CHECK(parse_whole_number<int>("-7") == -7);
+  CHECK_FALSE(parse_whole_number<int>("").has_value());
+  CHECK_FALSE(parse_whole_number<int>(" 1").has_value());          // no leading space
+  CHECK_FALSE(parse_whole_number<int>("+1").has_value());          // no '+'
+  CHECK_FALSE(parse_whole_number<int>("1x").has_value());          // nothing after the number
+  CHECK_FALSE(parse_whole_number<int>("1.5").has_value());         // an int has no fraction
+  CHECK_FALSE(parse_whole_number<int>("2147483648").has_value());  // out of range
+  CHECK(parse_whole_number<std::int64_t>("2147483648") == 2147483648LL);
+  CHECK_FALSE(parse_whole_number<std::uint64_t>("-1").has_value());  // no wrap-around
+  CHECK(parse_whole_number<double>("1e3") == 1000.0);
+  CHECK(parse_whole_number<double>("0.25") == 0.25);
+  CHECK(std::isnan(*parse_whole_number<double>("nan")));  // callers that need finite numbers check
+  CHECK(std::isinf(*parse_whole_number<double>("inf")));
+  CHECK_FALSE(parse_whole_number<double>("1e999").has_value());         // out of range
+  const std::string_view part = std::string_view("42,7").substr(0, 2);  // a view into a longer text
+  CHECK(parse_whole_number<int>(part) == 42);
 }

@@ -1,14 +1,15 @@
 #include "subgoal/grid_map.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <deque>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
 
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/parse_number.hpp"
 
 namespace subgoal {
 namespace {
@@ -82,11 +83,9 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
     throw ParseError(source_name, line, column, message);
   };
   auto read_int = [&](std::pair<std::string_view, int> token, int line) {
-    int value = 0;
-    const auto [end, ec] = std::from_chars(token.first.data(), token.first.data() + token.first.size(), value);
-    if (ec != std::errc() || end != token.first.data() + token.first.size())
-      fail(line, token.second, fmt::format("expected an integer, found '{}'", token.first));
-    return value;
+    const std::optional<int> value = parse_whole_number<int>(token.first);
+    if (!value) fail(line, token.second, fmt::format("expected an integer, found '{}'", token.first));
+    return *value;
   };
 
   for (const Line& line : split_lines(text)) {

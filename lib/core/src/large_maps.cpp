@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "subgoal/error.hpp"
+#include "subgoal/parse_number.hpp"
 #include "subgoal/random.hpp"
 
 namespace subgoal {
@@ -43,11 +44,9 @@ constexpr std::array<Alias, 6> aliases{{{"open-1e4", LargeMapKind::open, 100},
 
 template <class T>
 T parse_whole(std::string_view text, std::string_view name, std::string_view what) {
-  T value{};
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || ec != std::errc() || end != text.data() + text.size())
-    reject(name, fmt::format("'{}' is not {}", text, what));
-  return value;
+  const std::optional<T> value = parse_whole_number<T>(text);
+  if (!value) reject(name, fmt::format("'{}' is not {}", text, what));
+  return *value;
 }
 
 std::uint64_t parse_seed_suffix(std::string_view rest, std::string_view name) {

@@ -1,13 +1,14 @@
 #include "subgoal/logged_experience.hpp"
 
 #include <array>
-#include <charconv>
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "subgoal/episode.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/parse_number.hpp"
 
 namespace subgoal {
 
@@ -358,12 +359,11 @@ LoggedExperience parse_transitions_csv(std::string_view text, const std::string&
                        fmt::format("{} fields, the header has {}", fields.size(), expected_fields));
     const auto integer = [&](std::size_t k) -> std::int64_t {
       const Field& f = fields[static_cast<std::size_t>(index[k])];
-      std::int64_t value = 0;
-      const auto [ptr, ec] = std::from_chars(f.text.data(), f.text.data() + f.text.size(), value);
-      if (f.text.empty() || ec != std::errc() || ptr != f.text.data() + f.text.size())
+      const std::optional<std::int64_t> value = parse_whole_number<std::int64_t>(f.text);
+      if (!value)
         throw ParseError(source_name, line_number, f.column,
                          fmt::format("{}: '{}' is not an integer", csv_columns[k], f.text));
-      return value;
+      return *value;
     };
     const auto flag = [&](std::size_t k) -> std::uint8_t {
       const Field& f = fields[static_cast<std::size_t>(index[k])];
@@ -373,11 +373,11 @@ LoggedExperience parse_transitions_csv(std::string_view text, const std::string&
                        fmt::format("{}: '{}' is not a flag (0, 1, true or false)", csv_columns[k], f.text));
     };
     const Field& rf = fields[static_cast<std::size_t>(index[3])];
-    double reward = 0.0;
-    const auto [ptr, ec] = std::from_chars(rf.text.data(), rf.text.data() + rf.text.size(), reward);
-    if (rf.text.empty() || ec != std::errc() || ptr != rf.text.data() + rf.text.size() || !std::isfinite(reward))
+    const std::optional<double> parsed_reward = parse_whole_number<double>(rf.text);
+    if (!parsed_reward || !std::isfinite(*parsed_reward))
       throw ParseError(source_name, line_number, rf.column,
                        fmt::format("reward: '{}' is not a finite number", rf.text));
+    const double reward = *parsed_reward;
     log.episode.push_back(integer(0));
     log.state.push_back(integer(1));
     log.action.push_back(integer(2));

@@ -1,9 +1,10 @@
 #include "subgoal/param_table.hpp"
 
-#include <charconv>
 #include <optional>
 
 #include <fmt/ranges.h>
+
+#include "subgoal/parse_number.hpp"
 
 namespace subgoal {
 
@@ -11,15 +12,6 @@ namespace {
 
 std::string format_end(double value, bool integral) {
   return integral ? fmt::format("{}", static_cast<long long>(value)) : format_param_real(value);
-}
-
-/// The whole of `text` as a T (from_chars), or nothing when any of it is not part of the number.
-template <class T>
-std::optional<T> parse_whole(const std::string& text) {
-  T value{};
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || end != text.data() + text.size()) return std::nullopt;
-  return value;
 }
 
 }  // namespace
@@ -55,7 +47,7 @@ void ParamTableReader::real(std::string_view key, double& member, ParamRange ran
                             std::string_view) {
   const std::string* text = find(key);
   if (!text) return;
-  const std::optional<double> parsed = parse_whole<double>(*text);
+  const std::optional<double> parsed = parse_whole_number<double>(*text);
   const std::string name = fmt::format("{}.{}", prefix_, key);
   if (!parsed || !std::isfinite(*parsed))
     throw ConfigError(name, fmt::format("'{}' is not a number; allowed range {}", *text, range.text()));
@@ -69,7 +61,7 @@ void ParamTableReader::integer(std::string_view key, int& member, ParamRange ran
                                std::string_view) {
   const std::string* text = find(key);
   if (!text) return;
-  const std::optional<int> parsed = parse_whole<int>(*text);
+  const std::optional<int> parsed = parse_whole_number<int>(*text);
   const std::string name = fmt::format("{}.{}", prefix_, key);
   if (!parsed)
     throw ConfigError(name, fmt::format("'{}' is not an integer; allowed range {}", *text, range.text(true)));

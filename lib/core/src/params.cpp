@@ -1,12 +1,13 @@
 #include "subgoal/params.hpp"
 
-#include <charconv>
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "subgoal/error.hpp"
+#include "subgoal/parse_number.hpp"
 
 namespace subgoal {
 
@@ -28,26 +29,23 @@ const std::string* ParamReader::find(std::string_view key) {
 double ParamReader::real(std::string_view key, double fallback, double lo, double hi) {
   const std::string* text = find(key);
   if (!text) return fallback;
-  double value = 0.0;
-  const auto [end, ec] = std::from_chars(text->data(), text->data() + text->size(), value);
+  const std::optional<double> value = parse_whole_number<double>(*text);
   const std::string name = fmt::format("{}.{}", prefix_, key);
-  if (ec != std::errc() || end != text->data() + text->size() || !std::isfinite(value))
+  if (!value || !std::isfinite(*value))
     throw ConfigError(name, fmt::format("'{}' is not a number; allowed range [{}, {}]", *text, lo, hi));
-  require_in_range(name.c_str(), value, lo, hi);
-  return value;
+  require_in_range(name.c_str(), *value, lo, hi);
+  return *value;
 }
 
 int ParamReader::integer(std::string_view key, int fallback, int lo, int hi) {
   const std::string* text = find(key);
   if (!text) return fallback;
-  int value = 0;
-  const auto [end, ec] = std::from_chars(text->data(), text->data() + text->size(), value);
+  const std::optional<int> value = parse_whole_number<int>(*text);
   const std::string name = fmt::format("{}.{}", prefix_, key);
-  if (ec != std::errc() || end != text->data() + text->size())
-    throw ConfigError(name, fmt::format("'{}' is not an integer; allowed range [{}, {}]", *text, lo, hi));
-  if (value < lo || value > hi)
-    throw ConfigError(name, fmt::format("{} is outside the allowed range [{}, {}]", value, lo, hi));
-  return value;
+  if (!value) throw ConfigError(name, fmt::format("'{}' is not an integer; allowed range [{}, {}]", *text, lo, hi));
+  if (*value < lo || *value > hi)
+    throw ConfigError(name, fmt::format("{} is outside the allowed range [{}, {}]", *value, lo, hi));
+  return *value;
 }
 
 bool ParamReader::boolean(std::string_view key, bool fallback) {

@@ -1,12 +1,13 @@
 #include "subgoal/room_generator.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <numeric>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "subgoal/error.hpp"
+#include "subgoal/parse_number.hpp"
 #include "subgoal/random.hpp"
 
 namespace subgoal {
@@ -48,11 +49,10 @@ int find_root(std::vector<int>& parent, int x) {
 int draw_between(Rng& rng, int lo, int hi) { return lo + rng.below(hi - lo + 1); }
 
 std::uint64_t parse_seed(std::string_view text, std::string_view address) {
-  std::uint64_t value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value >= (1ULL << 63))
+  const std::optional<std::uint64_t> value = parse_whole_number<std::uint64_t>(text);
+  if (!value || *value >= (1ULL << 63))
     throw ConfigError("env", fmt::format("'{}': '{}' is not a seed ({})", address, text, allowed_forms));
-  return value;
+  return *value;
 }
 
 }  // namespace
