@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include "bind_common.hpp"
+#include "subgoal/free_energy.hpp"
+#include "subgoal/free_energy_fast.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/logged_experience.hpp"
 #include "subgoal/state_graph.hpp"
@@ -206,6 +208,12 @@ class PySource {
     return to_numpy(std::vector<double>(s.begin(), s.end()));
   }
   py::array_t<StateId> subgoals() const { return to_numpy(source_->subgoals()); }
+  /// The kernel a free-energy source evaluates with ("exact" or "fast"), None for other sources.
+  py::object kernel() const {
+    const auto* fe = dynamic_cast<const FreeEnergySource*>(source_.get());
+    if (fe == nullptr) return py::none();
+    return py::str(fe->kernel() == FreeEnergyKernel::fast ? "fast" : "exact");
+  }
   py::object threshold() const {
     const auto t = source_->threshold();
     return t ? py::object(py::float_(*t)) : py::object(py::none());
@@ -300,6 +308,9 @@ void bind_sources(py::module_& m) {
         return out;
       },
       "Every registered source as (name, one-line summary).");
+  m.def("fast_kernel_available", &fast_kernel_available,
+        "Whether kernel='fast' of the free-energy sources runs the fast kernel here (AVX2 + FMA, and "
+        "SUBGOAL_FAST_KERNEL is not 'off'); when False, it runs the exact kernel.");
 
   py::class_<Columns>(m, "_Columns")
       .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>());
@@ -364,6 +375,9 @@ and column); the GIL is released while it runs.)doc")
       .def("diagnostics", &PySource::diagnostics, "Extra per-state maps by name (e.g. the free-energy choice).")
       .def("q_table", &PySource::q_table, "The replayed SARSA Q table (states, actions).")
       .def("reset", &PySource::reset, "Back to the freshly created state.")
+      .def_property_readonly("kernel", &PySource::kernel,
+                             "The free-energy source's kernel, 'exact' or 'fast' (kernel='fast' runs the exact one "
+                             "where the CPU lacks AVX2 + FMA or SUBGOAL_FAST_KERNEL=off); None for other sources.")
       .def_property_readonly("name", &PySource::name)
       .def_property_readonly("num_states", &PySource::num_states)
       .def_property_readonly("num_actions", &PySource::num_actions)

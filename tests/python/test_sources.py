@@ -81,6 +81,22 @@ def test_free_energy_replayed_q_equals_the_logging_agent():
     assert not np.array_equal(without.q_table(), with_next.q_table())
 
 
+def test_kernel_says_which_free_energy_kernel_runs(log, monkeypatch):
+    assert subgoal.Source("free-energy", "two-rooms").kernel == "exact"
+    assert subgoal.Source("visit-frequency", "two-rooms").kernel is None
+    fast = subgoal.Source("free-energy", "two-rooms", params={"kernel": "fast"})
+    assert fast.kernel == ("fast" if subgoal.fast_kernel_available() else "exact")
+    # Switched off: kernel='fast' runs the exact kernel, with the exact kernel's bits.
+    monkeypatch.setenv("SUBGOAL_FAST_KERNEL", "off")
+    assert not subgoal.fast_kernel_available()
+    off = subgoal.Source("free-energy", "two-rooms", params={"kernel": "fast"})
+    assert off.kernel == "exact"
+    exact = subgoal.Source("free-energy", "two-rooms")
+    off.observe_batch(**log)
+    exact.observe_batch(**log)
+    assert off.scores().tobytes() == exact.scores().tobytes()
+
+
 def test_caller_q_mode(log):
     q = np.linspace(-1, 1, 101 * 4).reshape(101, 4)
     a = subgoal.Source("free-energy", "two-rooms", q="caller")

@@ -18,6 +18,7 @@ from ._subgoal import (  # noqa: F401
     benchmark_rooms,
     build_options,
     execute_option,
+    fast_kernel_available,
     learn_option_policies,
     learner_names,
     load_option_file,
