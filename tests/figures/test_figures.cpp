@@ -220,6 +220,29 @@ TEST_CASE("heatmap: a map above 65536 cells is one embedded image with the cells
   for (auto at = svg.find("<image"); at != std::string::npos; at = svg.find("<image", at + 1)) ++images;
   CHECK(images == 1);
   CHECK(svg.size() < 200000);  // as rectangles: ~90,000 runs of one cell, several MB
+
+  // Markers: a second image, a ground-truth cell black, a subgoal vermillion (a subgoal on a
+  // ground-truth cell shows as a subgoal); 20,000 of each keep the SVG small.
+  for (int k = 0; k < 20000; ++k) {
+    h.ground_truth.push_back({k / 100, k % 100});
+    h.subgoals.push_back({k / 100, 100 + k % 50});
+  }
+  h.subgoals.push_back({0, 0});
+  const fig::Raster marked = fig::rasterize(fig::heatmap_figure(h), s);
+  const auto pixel = [&](int r, int c) {
+    return marked.at(static_cast<int>((L.grid_x + (c + 0.5) * L.cell) * s),
+                     static_cast<int>((L.grid_y + (r + 0.5) * L.cell) * s));
+  };
+  CHECK(pixel(5, 7) == fig::black);
+  const fig::Rgb vermillion{0xd5, 0x5e, 0x00};  // the subgoal colour of heatmap.cpp
+  CHECK(pixel(5, 120) == vermillion);
+  CHECK(pixel(0, 0) == vermillion);
+  CHECK(pixel(250, 250) == fig::sequential_color(((250 + 250) % 10) / 9.0));  // no marker
+  const std::string marked_svg = fig::render(fig::heatmap_figure(h), fig::Format::svg);
+  images = 0;
+  for (auto at = marked_svg.find("<image"); at != std::string::npos; at = marked_svg.find("<image", at + 1)) ++images;
+  CHECK(images == 2);
+  CHECK(marked_svg.size() < 400000);  // as vector markers: 40,000 shapes, about 10 MB
 }
 
 TEST_CASE("heatmap: negative values extend the scale below 0; a constant map uses the scale's bottom") {

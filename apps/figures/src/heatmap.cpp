@@ -275,10 +275,14 @@ void draw_colorbar_vertical(Canvas& c, const HeatmapLayout& L, const std::vector
 /// to a million paths (229 MB, and Cairo keeps the whole document in memory while writing it).
 constexpr std::size_t raster_cells = 65536;
 
-/// Paints `fill` (row-major, rows x cols) as an image over the grid; false if Cairo cannot make the
-/// image (a side beyond its 32767-pixel limit), so the caller draws rectangles instead.
-bool paint_cells_as_image(cairo_t* cr, const HeatmapLayout& L, int rows, int cols, const std::vector<Rgb>& fill) {
-  cairo_surface_t* image = cairo_image_surface_create(CAIRO_FORMAT_RGB24, cols, rows);
+std::uint32_t packed(Rgb c) { return (std::uint32_t{c.r} << 16) | (std::uint32_t{c.g} << 8) | c.b; }
+
+/// Paints `pixels` (row-major, rows x cols, Cairo's packed 0xAARRGGBB: opaque or fully transparent)
+/// as an image over the grid, one pixel per cell; false if Cairo cannot make the image (a side
+/// beyond its 32767-pixel limit), so the caller draws vector shapes instead.
+bool paint_cells_as_image(cairo_t* cr, const HeatmapLayout& L, int rows, int cols,
+                          const std::vector<std::uint32_t>& pixels, cairo_format_t format) {
+  cairo_surface_t* image = cairo_image_surface_create(format, cols, rows);
   if (cairo_surface_status(image) != CAIRO_STATUS_SUCCESS) {
     cairo_surface_destroy(image);
     return false;
@@ -288,10 +292,8 @@ bool paint_cells_as_image(cairo_t* cr, const HeatmapLayout& L, int rows, int col
   const int stride = cairo_image_surface_get_stride(image);
   for (int r = 0; r < rows; ++r) {
     auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<std::ptrdiff_t>(r) * stride);
-    for (int col = 0; col < cols; ++col) {
-      const Rgb c = fill[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) + col];
-      row[col] = (std::uint32_t{c.r} << 16) | (std::uint32_t{c.g} << 8) | c.b;
-    }
+    for (int col = 0; col < cols; ++col)
+      row[col] = pixels[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) + col];
   }
   cairo_surface_mark_dirty(image);
   cairo_save(cr);
@@ -331,7 +333,13 @@ void draw_heatmap(Canvas& c, const GridHeatmap& s, const FullLayout& f) {
   // one fill: the same pixels, and an SVG with one path per colour instead of one per cell (walls and
   // unvisited cells share a colour), which keeps the HTML report small.
   cairo_set_antialias(cr, CAIRO_ANTIALIAS_NONE);
-  if (n <= raster_cells || !paint_cells_as_image(cr, L, s.rows, s.cols, fill)) {
+  bool raster = false;
+  if (n > raster_cells) {
+    std::vector<std::uint32_t> pixels(n);
+    std::transform(fill.begin(), fill.end(), pixels.begin(), packed);
+    raster = paint_cells_as_image(cr, L, s.rows, s.cols, pixels, CAIRO_FORMAT_RGB24);
+  }
+  if (!raster) {
     std::vector<Rgb> colours;  // in order of first appearance, so the output is deterministic
     std::unordered_map<std::uint32_t, std::size_t> slot_of;  // packed colour -> index in `colours`
     std::vector<std::vector<std::array<int, 3>>> runs;       // per colour: (row, first col, length)
@@ -340,8 +348,7 @@ void draw_heatmap(Canvas& c, const GridHeatmap& s, const FullLayout& f) {
         const Rgb colour = fill[idx(r, col)];
         int end = col + 1;
         while (end < s.cols && fill[idx(r, end)] == colour) ++end;
-        const std::uint32_t packed = (std::uint32_t{colour.r} << 16) | (std::uint32_t{colour.g} << 8) | colour.b;
-        const auto [it, added] = slot_of.try_emplace(packed, colours.size());
+        const auto [it, added] = slot_of.try_emplace(packed(colour), colours.size());
         if (added) {
           colours.push_back(colour);
           runs.emplace_back();
@@ -427,7 +434,19 @@ void draw_heatmap(Canvas& c, const GridHeatmap& s, const FullLayout& f) {
   };
   if (s.start && inside(s, *s.start)) letter(*s.start, "S");
   if (s.goal && inside(s, *s.goal)) letter(*s.goal, "G");
-  if (n <= raster_cells) {
+  // With the cells as an image, the markers are one too: a ground-truth cell a black pixel, a
+  // subgoal a vermillion one. A 10^6-state map has 24,000 doorway cells (and the oracle as many
+  // subgoals), far below a pixel each, which as vector shapes made an 86 MB SVG.
+  bool raster_markers = false;
+  if (raster && !(s.ground_truth.empty() && s.subgoals.empty())) {
+    std::vector<std::uint32_t> overlay(n, 0);  // transparent
+    for (Cell g : s.ground_truth)
+      if (inside(s, g)) overlay[idx(g.row, g.col)] = 0xff000000u | packed(black);
+    for (Cell g : s.subgoals)
+      if (inside(s, g)) overlay[idx(g.row, g.col)] = 0xff000000u | packed(vermillion);
+    raster_markers = paint_cells_as_image(cr, L, s.rows, s.cols, overlay, CAIRO_FORMAT_ARGB32);
+  }
+  if (!raster_markers) {
     for (Cell g : s.ground_truth) {
       if (!inside(s, g)) continue;
       const double x = L.grid_x + g.col * cs, y = L.grid_y + g.row * cs;
@@ -436,33 +455,6 @@ void draw_heatmap(Canvas& c, const GridHeatmap& s, const FullLayout& f) {
     }
     for (Cell g : s.subgoals)
       if (inside(s, g)) c.circle(cx(g.col), cy(g.row), 0.27 * cs, vermillion, white, 0.08 * cs);
-  } else {
-    // Large maps can have tens of thousands of markers (24,000 doorway cells at 10^6 states): each
-    // kind is one path, stroked or filled once, so the SVG holds a handful of elements, not 50,000.
-    const auto frames = [&](double inset, Rgb colour, double width) {
-      cairo_new_path(cr);
-      for (Cell g : s.ground_truth)
-        if (inside(s, g))
-          cairo_rectangle(cr, L.grid_x + (g.col + inset) * cs, L.grid_y + (g.row + inset) * cs, (1 - 2 * inset) * cs,
-                          (1 - 2 * inset) * cs);
-      c.color(colour);
-      c.line_width(width);
-      c.dash(0);
-      cairo_stroke(cr);
-    };
-    frames(0.18, white, 0.14 * cs);
-    frames(0.06, black, 0.08 * cs);
-    cairo_new_path(cr);
-    for (Cell g : s.subgoals)
-      if (inside(s, g)) {
-        cairo_new_sub_path(cr);
-        cairo_arc(cr, cx(g.col), cy(g.row), 0.27 * cs, 0, 2 * std::numbers::pi);
-      }
-    c.color(vermillion);
-    cairo_fill_preserve(cr);
-    c.color(white);
-    c.line_width(0.08 * cs);
-    cairo_stroke(cr);
   }
   if (!s.title.empty()) {
     c.font(title_size, true);
