@@ -196,7 +196,8 @@ DetectionScore naive_score(const std::vector<Cell>& detected, const GroundTruth&
     path_hits += hit && truth.on_shortest_path[g];
   }
   s.precision = s.detected > 0 ? static_cast<double>(s.correct) / s.detected : 0.0;
-  s.recall = truth.doorways.empty() ? 0.0 : static_cast<double>(s.doorways_hit) / truth.doorways.size();
+  s.recall =
+      truth.doorways.empty() ? 0.0 : static_cast<double>(s.doorways_hit) / static_cast<double>(truth.doorways.size());
   s.f1 = s.precision + s.recall > 0.0 ? 2.0 * s.precision * s.recall / (s.precision + s.recall) : 0.0;
   s.path_recall = path > 0 ? static_cast<double>(path_hits) / path : 0.0;
   return s;
