@@ -225,9 +225,10 @@ void compute_missing_runs(const SweepConfig& config, std::optional<Checkpoints>&
   study::ProgressReporter reporter(static_cast<long long>(total),
                                    [&](long long done, long long all) { bar.update(done, all); });
   reporter.add(static_cast<long long>(total - missing.size()));
+  const std::vector<GridWorld> worlds = missing.empty() ? std::vector<GridWorld>{} : sweep_worlds(config);
   study::for_each_run(missing.size(), config.threads, [&](std::size_t i) {
     const std::size_t t = missing[i];
-    completed[t] = run_sweep_task(config, all_sources(), t);
+    completed[t] = run_sweep_task(config, all_sources(), t, worlds);
     if (checkpoints) checkpoints->save(t, run_result_to_json(completed[t]));
     reporter.add(1);
   });

@@ -447,3 +447,40 @@ TEST_CASE("grid world: a shared map is shared, and the 5-action world uses actio
   CHECK(a.num_states() == m->num_states());
   CHECK(a.config().slip == 0.33);  // the paper's default
 }
+
+TEST_CASE("grid world: with_slip gives the world a fresh construction gives, sharing its tables") {
+  for (const char* name : {"four-rooms", "transfer-rooms", "teleport-rooms"}) {
+    CAPTURE(name);
+    const auto map = room(name);
+    const GridWorld base(map, GridWorldConfig{.slip = 0.0});
+    for (double slip : {0.0, 0.33, 1.0})
+      for (StartMode start : {StartMode::map_start, StartMode::random_corner}) {
+        CAPTURE(slip);
+        GridWorldConfig config;
+        config.slip = slip;
+        config.start = start;
+        const GridWorld fresh(map, config), derived = base.with_slip(slip, start);
+        CHECK(derived.config().slip == slip);
+        CHECK(derived.config().start == start);
+        CHECK(derived.num_actions() == fresh.num_actions());
+        CHECK(derived.corner_starts() == fresh.corner_starts());
+        for (StateId s = 0; s < fresh.num_states(); ++s)
+          for (ActionId a = 0; a < fresh.num_actions(); ++a) {
+            const StepResult x = derived.deterministic_step(s, a), y = fresh.deterministic_step(s, a);
+            CHECK(x.next_state == y.next_state);
+            CHECK(x.reward == y.reward);
+            CHECK(x.terminated == y.terminated);
+          }
+        Rng r1(7), r2(7);  // the same draws, the same trajectory
+        StateId s1 = derived.reset(r1), s2 = fresh.reset(r2);
+        for (int step = 0; step < 200; ++step) {
+          REQUIRE(s1 == s2);
+          const ActionId a = static_cast<ActionId>(step % derived.num_actions());
+          s1 = derived.is_terminal(s1) ? derived.reset(r1) : derived.step(s1, a, r1).next_state;
+          s2 = fresh.is_terminal(s2) ? fresh.reset(r2) : fresh.step(s2, a, r2).next_state;
+        }
+      }
+    CHECK(&base.corner_starts() == &base.with_slip(0.5, StartMode::random_corner).corner_starts());  // shared
+    CHECK_THROWS_AS((void)base.with_slip(1.5, StartMode::map_start), ConfigError);
+  }
+}

@@ -25,17 +25,14 @@ void SweepConfig::validate() const {
 
 namespace {
 
-RunResult execute_run(const SweepConfig& config, const SourceRegistry& registry, int map_index, int slip_index,
-                      int run) {
+RunResult execute_run(const SweepConfig& config, const SourceRegistry& registry, const GridWorld& map_world,
+                      int map_index, int slip_index, int run) {
   RunResult result;
   result.map_index = map_index;
   result.slip_index = slip_index;
   result.run = run;
   result.seed = config.seed + static_cast<std::uint64_t>(run);
-  GridWorldConfig world;
-  world.slip = config.slips[static_cast<std::size_t>(slip_index)];
-  world.start = config.start;
-  const GridWorld env(config.maps[static_cast<std::size_t>(map_index)], world);
+  const GridWorld env = map_world.with_slip(config.slips[static_cast<std::size_t>(slip_index)], config.start);
   const NamedDetectionRun detection =
       run_named_detection(env, registry, config.sources, config.source_params, config.run, result.seed);
   result.history.assign(detection.sources.size(), {});
@@ -111,13 +108,35 @@ std::size_t sweep_task_count(const SweepConfig& config) {
   return config.maps.size() * config.slips.size() * static_cast<std::size_t>(config.runs);
 }
 
-RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task) {
+namespace {
+/// Task t in (map, slip, run) order.
+struct TaskIndex {
+  int map, slip, run;
+};
+TaskIndex task_index(const SweepConfig& config, std::size_t task) {
   const int num_slips = static_cast<int>(config.slips.size());
   const int t = static_cast<int>(task);
-  const int run = t % config.runs;
-  const int slip_index = (t / config.runs) % num_slips;
-  const int map_index = t / (config.runs * num_slips);
-  return execute_run(config, registry, map_index, slip_index, run);
+  return {t / (config.runs * num_slips), (t / config.runs) % num_slips, t % config.runs};
+}
+}  // namespace
+
+std::vector<GridWorld> sweep_worlds(const SweepConfig& config) {
+  std::vector<GridWorld> worlds;
+  worlds.reserve(config.maps.size());
+  for (const auto& map : config.maps) worlds.emplace_back(map, GridWorldConfig{});
+  return worlds;
+}
+
+RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task,
+                         std::span<const GridWorld> worlds) {
+  const TaskIndex i = task_index(config, task);
+  return execute_run(config, registry, worlds[static_cast<std::size_t>(i.map)], i.map, i.slip, i.run);
+}
+
+RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task) {
+  const TaskIndex i = task_index(config, task);
+  const GridWorld world(config.maps[static_cast<std::size_t>(i.map)]);
+  return execute_run(config, registry, world, i.map, i.slip, i.run);
 }
 
 SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress) {
@@ -127,8 +146,9 @@ SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry,
   const std::size_t total = sweep_task_count(config);
   std::vector<RunResult> runs(total);
   study::ProgressReporter reporter(static_cast<long long>(total), progress);
+  const std::vector<GridWorld> worlds = sweep_worlds(config);
   study::for_each_run(total, config.threads, [&](std::size_t task) {
-    runs[task] = run_sweep_task(config, registry, task);
+    runs[task] = run_sweep_task(config, registry, task, worlds);
     reporter.add(1);
   });
   return score_sweep(config, std::move(runs));

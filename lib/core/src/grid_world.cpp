@@ -26,22 +26,34 @@ GridWorld::GridWorld(std::shared_ptr<const GridMap> map, GridWorldConfig config)
   if (!map_) throw Error("GridWorld: null map");
   config_.validate();
   num_actions_ = map_->num_actions();
-  build_tables();
+  tables_ = build_tables(*map_, config_, num_actions_);
+  moves_ = tables_->moves.data();
 }
 
-void GridWorld::build_tables() {
-  const GridMap& m = *map_;
+GridWorld GridWorld::with_slip(double slip, StartMode start) const {
+  GridWorld out = *this;
+  out.config_.slip = slip;
+  out.config_.start = start;
+  out.config_.validate();
+  return out;  // the copy shares tables_, and moves_ still points into them
+}
+
+std::shared_ptr<const GridWorld::Tables> GridWorld::build_tables(const GridMap& m, const GridWorldConfig& config,
+                                                                 int num_actions) {
+  auto tables = std::make_shared<Tables>();
+  std::vector<StepResult>& moves = tables->moves;
+  std::vector<StateId>& starts = tables->corners;
   auto land = [&](Cell cell) -> StateId {
     for (const Jump& t : m.teleports())
       if (t.from == cell) return *m.state_at(t.to);
     return *m.state_at(cell);
   };
   auto arrive = [&](StateId s, StateId next) -> StepResult {
-    if (next == s) return {s, config_.step_reward, false};
-    if (next == m.goal()) return {next, config_.goal_reward, true};
-    return {next, config_.step_reward, false};
+    if (next == s) return {s, config.step_reward, false};
+    if (next == m.goal()) return {next, config.goal_reward, true};
+    return {next, config.step_reward, false};
   };
-  moves_.resize(static_cast<std::size_t>(m.num_states() * num_actions_));
+  moves.resize(static_cast<std::size_t>(m.num_states() * num_actions));
   static constexpr int dr[4] = {-1, 1, 0, 0};
   static constexpr int dc[4] = {0, 0, -1, 1};
   for (StateId s = 0; s < m.num_states(); ++s) {
@@ -50,19 +62,19 @@ void GridWorld::build_tables() {
       const Cell target{here.row + dr[a], here.col + dc[a]};
       StepResult result;
       if (m.is_wall(target)) {
-        result = {s, config_.wall_reward, false};  // collision: stay, wall reward
+        result = {s, config.wall_reward, false};  // collision: stay, wall reward
       } else {
         const StateId next = land(target);
-        result = next == m.goal() ? StepResult{next, config_.goal_reward, true}
-                                  : StepResult{next, config_.step_reward, false};
+        result =
+            next == m.goal() ? StepResult{next, config.goal_reward, true} : StepResult{next, config.step_reward, false};
       }
-      moves_[static_cast<std::size_t>(s * num_actions_ + a)] = result;
+      moves[static_cast<std::size_t>(s * num_actions + a)] = result;
     }
-    if (num_actions_ == 5) {
-      StepResult result{s, config_.step_reward, false};  // transfer elsewhere: a no-op step
+    if (num_actions == 5) {
+      StepResult result{s, config.step_reward, false};  // transfer elsewhere: a no-op step
       for (const Jump& j : m.transfers())
         if (j.from == here) result = arrive(s, land(j.to));
-      moves_[static_cast<std::size_t>(s * num_actions_ + 4)] = result;
+      moves[static_cast<std::size_t>(s * num_actions + 4)] = result;
     }
   }
   // Corner starts: the nearest free non-goal cell to each grid corner.
@@ -80,14 +92,16 @@ void GridWorld::build_tables() {
       }
     }
     bool duplicate = false;
-    for (StateId c : corners_) duplicate = duplicate || c == best;
-    if (best >= 0 && !duplicate) corners_.push_back(best);
+    for (StateId c : starts) duplicate = duplicate || c == best;
+    if (best >= 0 && !duplicate) starts.push_back(best);
   }
+  return tables;
 }
 
 StateId GridWorld::reset(Rng& rng) const {
-  if (config_.start == StartMode::map_start || corners_.empty()) return map_->start();
-  return corners_[static_cast<std::size_t>(rng.below(static_cast<int>(corners_.size())))];
+  const std::vector<StateId>& corners = tables_->corners;
+  if (config_.start == StartMode::map_start || corners.empty()) return map_->start();
+  return corners[static_cast<std::size_t>(rng.below(static_cast<int>(corners.size())))];
 }
 
 StepResult GridWorld::step(StateId s, ActionId a, Rng& rng) const noexcept {

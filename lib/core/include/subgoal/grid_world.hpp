@@ -42,6 +42,11 @@ class GridWorld {
   GridWorld(std::shared_ptr<const GridMap> map, GridWorldConfig config = {});
   GridWorld(GridMap map, GridWorldConfig config = {});
 
+  /// The same map and rewards with another slip and start mode, sharing this world's move and
+  /// corner tables: O(1) instead of the O(states) construction (a sweep builds one world per map
+  /// and derives every run's from it). Throws ConfigError for a slip outside [0, 1].
+  GridWorld with_slip(double slip, StartMode start) const;
+
   int num_states() const noexcept { return map_->num_states(); }
   int num_actions() const noexcept { return num_actions_; }
   const GridMap& map() const noexcept { return *map_; }
@@ -63,15 +68,19 @@ class GridWorld {
 
   /// Candidate start states for StartMode::random_corner: for each of the four corners of the
   /// grid, the nearest free non-goal cell (Manhattan distance, ties to the lower id), deduplicated.
-  const std::vector<StateId>& corner_starts() const noexcept { return corners_; }
+  const std::vector<StateId>& corner_starts() const noexcept { return tables_->corners; }
 
  private:
-  void build_tables();
+  struct Tables {
+    std::vector<StepResult> moves;  // num_states * num_actions deterministic results
+    std::vector<StateId> corners;
+  };
+  static std::shared_ptr<const Tables> build_tables(const GridMap& m, const GridWorldConfig& config, int num_actions);
   std::shared_ptr<const GridMap> map_;
   GridWorldConfig config_;
   int num_actions_ = 4;
-  std::vector<StepResult> moves_;  // num_states * num_actions deterministic results
-  std::vector<StateId> corners_;
+  std::shared_ptr<const Tables> tables_;  // shared by the worlds derived with with_slip
+  const StepResult* moves_ = nullptr;     // tables_->moves.data(), read at every step
 };
 
 static_assert(TabularModel<GridWorld>);

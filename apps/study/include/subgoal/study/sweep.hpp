@@ -87,6 +87,12 @@ SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry,
 /// `run_sweep(config, ...)` exactly.
 std::size_t sweep_task_count(const SweepConfig& config);
 RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task);
+/// The grid world of each map of the sweep, built once (O(states) each); `run_sweep_task` with them
+/// derives each run's world by GridWorld::with_slip instead of building it again, which on a
+/// 10^6-state map saves about 0.2 s a run. The same results bit for bit.
+std::vector<GridWorld> sweep_worlds(const SweepConfig& config);
+RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task,
+                         std::span<const GridWorld> worlds);
 SweepResult score_sweep(const SweepConfig& config, std::vector<RunResult> runs);
 
 }  // namespace subgoal
