@@ -274,21 +274,21 @@ int run_compare(CompareOptions o, Streams& io) {
     throw ConfigError("resume",
                       "--resume does not combine with mpirun (each rank would need the checkpoints of "
                       "the others); rerun it without mpirun, or rerun the whole sweep");
+  // The configuration as recorded everywhere (checkpoints, the ranks' agreement, results, manifest):
+  // made once, since a large map's entry costs a pass over its cells.
+  const nlohmann::json config_json = sweep_to_json(config);
   std::optional<OutputSet> output;
   std::optional<Checkpoints> checkpoints;
   if (!o.run.out.empty() && mpi::is_root()) {  // only rank 0 writes (docs/mpi.md)
     output.emplace(o.run.out);
     checkpoints.emplace(
-        o.run.out,
-        nlohmann::json({{"command", "compare"}, {"config", sweep_to_json(config)}, {"version", library_version()}}),
+        o.run.out, nlohmann::json({{"command", "compare"}, {"config", config_json}, {"version", library_version()}}),
         o.resume);
   }
 
   try {
     // Every rank checked its input and runs the same sweep: the work starts.
-    mpi::all_ready([&] {
-      return nlohmann::json({{"config", sweep_to_json(config)}, {"version", library_version()}}).dump();
-    });
+    mpi::all_ready([&] { return nlohmann::json({{"config", config_json}, {"version", library_version()}}).dump(); });
   } catch (const mpi::PeerFailure&) {
     if (checkpoints) checkpoints->remove();  // made for nothing: another rank refused the input
     throw;
@@ -358,7 +358,7 @@ int run_compare(CompareOptions o, Streams& io) {
   }
   const Leaderboard leaderboard = make_leaderboard(config, result.metrics, last_checkpoint, columns, sort_metric);
 
-  nlohmann::json doc = {{"command", "compare"}, {"config", sweep_to_json(config)}, {"metrics", metrics}};
+  nlohmann::json doc = {{"command", "compare"}, {"config", config_json}, {"metrics", metrics}};
   doc["intervals"] = interval_methods_json();
   // Maps of more states than this keep their runs' per-state arrays (score maps, diagnostics) in
   // .npy sidecars, as `detect` does: inline, the five score maps of two runs on a 10^6-state map
@@ -440,8 +440,7 @@ int run_compare(CompareOptions o, Streams& io) {
           output->write(name, bytes);
       }
     }
-    output->write("manifest.json",
-                  make_manifest("compare", argv_without_resume(io.argv), sweep_to_json(config)).dump(1) + "\n");
+    output->write("manifest.json", make_manifest("compare", argv_without_resume(io.argv), config_json).dump(1) + "\n");
     // A figure per room and slip (the paper's Figure 9): a panel per source with its scaled score
     // map, the ground truth and its detected subgoals, for run 0.
     Report report;

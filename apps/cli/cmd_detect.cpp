@@ -89,7 +89,8 @@ int run_detect(const DetectOptions& o, Streams& io) {
   }
 
   const TruthIndex truth(result.truths.front());
-  nlohmann::json doc = {{"command", "detect"}, {"config", sweep_to_json(config)}};
+  const nlohmann::json config_json = sweep_to_json(config);  // after a replay set the episodes
+  nlohmann::json doc = {{"command", "detect"}, {"config", config_json}};
   if (!o.transitions.empty()) doc["transitions"] = o.transitions;
   // Per-state arrays: inline with --states json, else in .npy sidecars (docs/result-format.md).
   const std::vector<std::string> source_stems = unique_file_stems(sources);
@@ -133,7 +134,7 @@ int run_detect(const DetectOptions& o, Streams& io) {
   int code = 0;
   if (output) {
     output->write("result.json", doc.dump(1) + "\n");
-    output->write("manifest.json", make_manifest("detect", o.argv, sweep_to_json(config)).dump(1) + "\n");
+    output->write("manifest.json", make_manifest("detect", o.argv, config_json).dump(1) + "\n");
     if (!states_in_json) {
       output->write("coords.npy", coords_npy(*map));
       std::vector<const RunResult*> runs;

@@ -6,10 +6,14 @@
 
 namespace subgoal {
 
-ChanceScore count_matched_chance(const GridMap& map, const GroundTruth& ground_truth, int count, int draws,
+ChanceScore count_matched_chance(const GridMap& map, const GroundTruth& truth, int count, int draws,
+                                 std::uint64_t seed) {
+  return count_matched_chance(map, TruthIndex(truth), count, draws, seed);
+}
+
+ChanceScore count_matched_chance(const GridMap& map, const TruthIndex& truth, int count, int draws,
                                  std::uint64_t seed) {
   ChanceScore out;
-  const TruthIndex truth(ground_truth);
   std::vector<Cell> pool;
   for (StateId s = 0; s < map.num_states(); ++s)
     if (s != map.goal()) pool.push_back(map.cell(s));
@@ -46,8 +50,7 @@ std::vector<PooledRow> pool_over_maps(const SweepConfig& config, const SweepResu
       std::vector<double> per_map[metrics][2];
       for (int m = 0; m < num_maps; ++m) {
         const GridMap& map = *config.maps[static_cast<std::size_t>(m)];
-        const GroundTruth& ground_truth = result.truths[static_cast<std::size_t>(m)];
-        const TruthIndex truth(ground_truth);
+        const TruthIndex truth(result.truths[static_cast<std::size_t>(m)]);
         double sum[metrics][2]{};
         for (int r = 0; r < config.runs; ++r) {
           const RunResult& run = result.runs[static_cast<std::size_t>((m * num_slips + p) * config.runs + r)];
@@ -55,8 +58,8 @@ std::vector<PooledRow> pool_over_maps(const SweepConfig& config, const SweepResu
               run.history[static_cast<std::size_t>(k)][static_cast<std::size_t>(episode - 1)].subgoals;
           std::vector<Cell> cells;
           for (StateId s : list) cells.push_back(map.cell(s));
-          const ChanceScore chance = count_matched_chance(map, ground_truth, static_cast<int>(cells.size()), 32,
-                                                          derive_seed(run.seed, cells.size()));
+          const ChanceScore chance =
+              count_matched_chance(map, truth, static_cast<int>(cells.size()), 32, derive_seed(run.seed, cells.size()));
           for (int tol = 0; tol < 2; ++tol) {
             const DetectionScore s = score_detection(cells, truth, tol);
             sum[f1][tol] += s.f1;

@@ -57,8 +57,9 @@ SweepResult replay_detection(const SweepConfig& config, const SourceRegistry& re
   std::vector<int> checkpoints = config.checkpoints;
   if (checkpoints.empty()) checkpoints.push_back(episodes);
   const RunResult* runs[1] = {&out.runs.front()};
+  const TruthIndex truth(out.truths.front());
   for (int k = 0; k < static_cast<int>(sources.size()); ++k)
-    for (int checkpoint : checkpoints) out.metrics.push_back(score_runs(*map, out.truths.front(), runs, k, checkpoint));
+    for (int checkpoint : checkpoints) out.metrics.push_back(score_runs(*map, truth, runs, k, checkpoint));
   return out;
 }
 

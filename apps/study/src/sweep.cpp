@@ -58,9 +58,8 @@ std::vector<Cell> cells_of(const GridMap& map, const SubgoalList& list) {
 
 }  // namespace
 
-MetricRow score_runs(const GridMap& map, const GroundTruth& ground_truth, std::span<const RunResult* const> runs,
+MetricRow score_runs(const GridMap& map, const TruthIndex& truth, std::span<const RunResult* const> runs,
                      int source_index, int checkpoint) {
-  const TruthIndex truth(ground_truth);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   MetricRow row;
   row.source_index = source_index;
@@ -133,12 +132,6 @@ RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& regist
   return execute_run(config, registry, worlds[static_cast<std::size_t>(i.map)], i.map, i.slip, i.run);
 }
 
-RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task) {
-  const TaskIndex i = task_index(config, task);
-  const GridWorld world(config.maps[static_cast<std::size_t>(i.map)]);
-  return execute_run(config, registry, world, i.map, i.slip, i.run);
-}
-
 SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress) {
   config.validate();
   // Create each source once up front so bad names or parameters fail before any work starts.
@@ -169,7 +162,7 @@ SweepResult score_sweep(const SweepConfig& config, std::vector<RunResult> runs) 
   if (checkpoints.empty()) checkpoints.push_back(config.run.episodes);
   for (int m = 0; m < num_maps; ++m) {
     const GridMap& map = *config.maps[static_cast<std::size_t>(m)];
-    const GroundTruth& truth = out.truths[static_cast<std::size_t>(m)];
+    const TruthIndex truth(out.truths[static_cast<std::size_t>(m)]);
     for (int p = 0; p < num_slips; ++p) {
       for (int k = 0; k < static_cast<int>(config.sources.size()); ++k) {
         for (int checkpoint : checkpoints) {

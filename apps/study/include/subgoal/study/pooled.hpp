@@ -36,6 +36,7 @@ struct ChanceScore {
   double precision[2]{};
   double recall[2]{};
 };
+ChanceScore count_matched_chance(const GridMap& map, const TruthIndex& truth, int count, int draws, std::uint64_t seed);
 ChanceScore count_matched_chance(const GridMap& map, const GroundTruth& truth, int count, int draws,
                                  std::uint64_t seed);
 

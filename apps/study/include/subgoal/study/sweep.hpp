@@ -74,7 +74,8 @@ struct SweepResult {
 
 /// The metrics of one (map, slip, source, checkpoint) cell over `runs` (each with the source's
 /// history up to `checkpoint`): the rows of `run_sweep`; `map_index` and `slip_index` are left 0.
-MetricRow score_runs(const GridMap& map, const GroundTruth& truth, std::span<const RunResult* const> runs,
+/// `truth` is the map's ground truth, indexed once per map.
+MetricRow score_runs(const GridMap& map, const TruthIndex& truth, std::span<const RunResult* const> runs,
                      int source_index, int checkpoint);
 
 /// Runs the sweep. Sources are created from `registry` with SourceContext seed = the run's seed.
@@ -82,14 +83,12 @@ MetricRow score_runs(const GridMap& map, const GroundTruth& truth, std::span<con
 SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress = {});
 
 /// The pieces of run_sweep, for front ends that checkpoint completed runs (`subgoal compare
-/// --resume`): the number of runs, one run by its index in (map, slip, run) order, and the
+/// --resume`, the MPI ranks): the number of runs, the grid world of each map (built once,
+/// O(states) each; every run derives its world from it by GridWorld::with_slip, which on a
+/// 10^6-state map saves about 0.2 s a run), one run by its index in (map, slip, run) order, and the
 /// scoring of all runs. `score_sweep(config, runs)` with every `run_sweep_task` result equals
 /// `run_sweep(config, ...)` exactly.
 std::size_t sweep_task_count(const SweepConfig& config);
-RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task);
-/// The grid world of each map of the sweep, built once (O(states) each); `run_sweep_task` with them
-/// derives each run's world by GridWorld::with_slip instead of building it again, which on a
-/// 10^6-state map saves about 0.2 s a run. The same results bit for bit.
 std::vector<GridWorld> sweep_worlds(const SweepConfig& config);
 RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task,
                          std::span<const GridWorld> worlds);
