@@ -118,6 +118,10 @@ json parse_document(std::string_view text, const std::string& source_name) {
       }
     }
     throw ParseError(source_name, line, column, fmt::format("malformed JSON: {}", e.what()));
+  } catch (const json::exception& e) {
+    // A number too large for a double (e.g. 1e400) is out_of_range, not parse_error (a fuzz finding:
+    // tests/fuzz/corpus/options_json/number-overflow.json).
+    throw ParseError(source_name, 0, 0, fmt::format("malformed JSON: {}", e.what()));
   }
 }
 

@@ -21,7 +21,7 @@ void expect_config_error(F&& f, const std::string& parameter, const std::string&
     FAIL("expected ConfigError(" << parameter << ")");
   } catch (const ConfigError& e) {
     CHECK(e.parameter() == parameter);
-    CHECK_MESSAGE(std::string(e.what()).find(text) != std::string::npos, e.what());
+    CHECK_MESSAGE(std::string(e.what()).find(text) != std::string::npos, std::string(e.what()));
   }
 }
 
@@ -110,7 +110,7 @@ TEST_CASE("steps: reward -1, wall bump -10 and stay, goal +10 and terminate") {
   CHECK(env.is_terminal(goal.next_state));
 }
 
-TEST_CASE("slip follows the reference draw order: u = uniform(); u < p -> below4()") {
+TEST_CASE("slip follows the reference draw order: u = uniform() - u < p -> below4()") {
   ContinuousRoomsConfig cfg;
   cfg.slip = 0.5;
   const ContinuousRooms env(RoomsGeometry::two_rooms(), cfg);
@@ -154,12 +154,12 @@ TEST_CASE("bad geometry is rejected with a clear message") {
   {
     RoomsGeometry g = base;
     g.width = 0.0;
-    expect_config_error([&] { g.validate(0.1); }, "geometry.width", "> 0");
+    expect_config_error([&] { g.validate(0.1); }, "geometry.width", "must be in (0, 1e+06], got 0");
   }
   {
     RoomsGeometry g = base;
     g.height = -1.0;
-    expect_config_error([&] { g.validate(0.1); }, "geometry.height", "> 0");
+    expect_config_error([&] { g.validate(0.1); }, "geometry.height", "must be in (0, 1e+06], got -1");
   }
   {
     RoomsGeometry g = base;
@@ -274,4 +274,76 @@ TEST_CASE("episode loop: a time limit truncates (bootstrap), the goal terminates
   CHECK(l2.last.terminated);
   CHECK(l2.last_next == no_action);
   CHECK(s2.total_reward == doctest::Approx(-1.0 - 1.0 + 10.0));
+}
+
+TEST_CASE("every number of a geometry is bounded before any arithmetic: 1e300, -1e300, NaN and inf refused") {
+  // Each entry writes one value into one numeric field of a valid geometry (two rooms plus one
+  // wall rectangle) or its step; the huge values once overflowed the reachability lattice's casts.
+  const double bad_values[] = {1e300, -1e300, std::nan(""), INFINITY, -INFINITY};
+  const auto base = [] {
+    RoomsGeometry g = RoomsGeometry::two_rooms();
+    g.wall_rects = {Rect{0.7, 0.7, 0.75, 0.75}};
+    return g;
+  };
+  REQUIRE_NOTHROW(base().validate(0.05));
+  using Setter = void (*)(RoomsGeometry&, double, int);
+  struct Case {
+    const char* parameter;
+    int coordinates;
+    Setter set;
+  };
+  const Case cases[] = {
+      {"geometry.width", 1, [](RoomsGeometry& g, double v, int) { g.width = v; }},
+      {"geometry.height", 1, [](RoomsGeometry& g, double v, int) { g.height = v; }},
+      {"geometry.wall_segments", 4,
+       [](RoomsGeometry& g, double v, int k) {
+         double* c[] = {&g.wall_segments[0].a.x, &g.wall_segments[0].a.y, &g.wall_segments[0].b.x,
+                        &g.wall_segments[0].b.y};
+         *c[k] = v;
+       }},
+      {"geometry.wall_rects", 4,
+       [](RoomsGeometry& g, double v, int k) {
+         double* c[] = {&g.wall_rects[0].x0, &g.wall_rects[0].y0, &g.wall_rects[0].x1, &g.wall_rects[0].y1};
+         *c[k] = v;
+       }},
+      {"geometry.goal", 4,
+       [](RoomsGeometry& g, double v, int k) {
+         double* c[] = {&g.goal.x0, &g.goal.y0, &g.goal.x1, &g.goal.y1};
+         *c[k] = v;
+       }},
+      {"geometry.starts", 2, [](RoomsGeometry& g, double v, int k) { (k == 0 ? g.starts[0].x : g.starts[0].y) = v; }},
+      {"geometry.doorways", 4,
+       [](RoomsGeometry& g, double v, int k) {
+         double* c[] = {&g.doorways[0].x0, &g.doorways[0].y0, &g.doorways[0].x1, &g.doorways[0].y1};
+         *c[k] = v;
+       }},
+  };
+  int refused = 0;
+  for (const Case& c : cases) {
+    for (int k = 0; k < c.coordinates; ++k) {
+      for (const double v : bad_values) {
+        RoomsGeometry g = base();
+        c.set(g, v, k);
+        CAPTURE(c.parameter);
+        CAPTURE(k);
+        CAPTURE(v);
+        expect_config_error([&] { g.validate(0.05); }, c.parameter, "");
+        ++refused;
+      }
+    }
+  }
+  CHECK(refused == 5 * (1 + 1 + 4 + 4 + 4 + 2 + 4));
+  for (const double v : bad_values) {
+    CAPTURE(v);
+    expect_config_error([&] { base().validate(v); }, "step_length", "must be in (0, min(width, height))");
+  }
+  // The fuzz finding itself (tests/fuzz/corpus/geometry/huge-height.json): a height of 7.8e42.
+  RoomsGeometry tall = base();
+  tall.height = 7.777777777777778e42;
+  expect_config_error([&] { tall.validate(0.05); }, "geometry.height", "must be in (0, 1e+06], got 7.77778e+42");
+  // Within the bounds, a lattice too large is refused by counting in doubles first.
+  RoomsGeometry wide = base();
+  wide.width = 1e6;
+  wide.height = 1e6;
+  expect_config_error([&] { wide.validate(0.05); }, "step_length", "more than 4 million reachable lattice points");
 }

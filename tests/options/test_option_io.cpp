@@ -179,6 +179,17 @@ TEST_CASE("malformed option files are rejected with the field that is wrong") {
       CHECK(e.line() == 2);
     }
   }
+  SUBCASE("a number beyond a double (1e400) is a ParseError naming the file, not a raw library exception") {
+    std::string text = good;
+    text.insert(text.rfind('}'), ", \"extra\": 1e400");
+    try {
+      options_from_json(text, "huge.json");
+      FAIL("no exception");
+    } catch (const ParseError& e) {
+      CHECK(std::string(e.what()).rfind("huge.json: malformed JSON: ", 0) == 0);
+      CHECK(std::string(e.what()).find("number overflow") != std::string::npos);
+    }
+  }
   SUBCASE("wrong format name: an error of the whole document, so no line and column") {
     try {
       options_from_json(broken([](json& d) { d["format"] = "other"; }), "opts.json");

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "subgoal/checked_cast.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/study/parallel.hpp"
 
@@ -102,20 +103,21 @@ double statistic_share_within(const RoomsGeometry& g, const std::vector<Visit>& 
 BinGrid BinGrid::over(const RoomsGeometry& geometry, double bin_size) {
   if (!(std::isfinite(bin_size) && bin_size > 0))
     throw ConfigError("bin_size", "must be a finite number > 0, got " + std::to_string(bin_size));
-  const double cols = std::ceil(geometry.width / bin_size - 1e-9);
-  const double rows = std::ceil(geometry.height / bin_size - 1e-9);
+  // At least one bin per side before the product, so that no side escapes the bound.
+  const double cols = std::max(1.0, std::ceil(geometry.width / bin_size - 1e-9));
+  const double rows = std::max(1.0, std::ceil(geometry.height / bin_size - 1e-9));
   if (!(cols * rows <= 1e6)) throw ConfigError("bin_size", "too small: more than 10^6 bins");
   BinGrid b;
   b.bin_size = bin_size;
-  b.cols = std::max(1, static_cast<int>(cols));
-  b.rows = std::max(1, static_cast<int>(rows));
+  b.cols = static_cast<int>(cols);
+  b.rows = static_cast<int>(rows);
   b.height = geometry.height;
   return b;
 }
 
 Cell BinGrid::cell_of(Vec2 p) const noexcept {
-  const int c = std::clamp(static_cast<int>(std::floor(p.x / bin_size)), 0, cols - 1);
-  const int r_from_bottom = std::clamp(static_cast<int>(std::floor(p.y / bin_size)), 0, rows - 1);
+  const int c = clamped_floor(p.x / bin_size, 0, cols - 1);
+  const int r_from_bottom = clamped_floor(p.y / bin_size, 0, rows - 1);
   return Cell{rows - 1 - r_from_bottom, c};
 }
 

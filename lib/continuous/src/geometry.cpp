@@ -32,10 +32,18 @@ std::string rect_text(const Rect& r) {
   return s.str();
 }
 
-bool finite(Vec2 p) noexcept { return std::isfinite(p.x) && std::isfinite(p.y); }
-bool finite(const Rect& r) noexcept {
-  return std::isfinite(r.x0) && std::isfinite(r.y0) && std::isfinite(r.x1) && std::isfinite(r.y1);
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
 }
+
+// Every number of a geometry is checked against this before any arithmetic on it: a huge value
+// would overflow the lattice index casts of the reachability search (undefined behaviour).
+bool bounded(double v) noexcept { return std::isfinite(v) && std::abs(v) <= RoomsGeometry::max_extent; }
+bool bounded(Vec2 p) noexcept { return bounded(p.x) && bounded(p.y); }
+bool bounded(const Rect& r) noexcept { return bounded(r.x0) && bounded(r.y0) && bounded(r.x1) && bounded(r.y1); }
+constexpr const char* bounded_range = "finite, every coordinate in [-1e+06, 1e+06]";
 
 bool inside_arena(const RoomsGeometry& g, const Rect& r) noexcept {
   return r.x0 >= 0 && r.y0 >= 0 && r.x1 <= g.width && r.y1 <= g.height;
@@ -114,33 +122,38 @@ double RoomsGeometry::doorway_distance(Vec2 p) const noexcept {
 }
 
 void RoomsGeometry::validate(double step_length) const {
-  if (!(std::isfinite(width) && width > 0))
-    throw ConfigError("geometry.width", "must be a finite number > 0, got " + std::to_string(width));
-  if (!(std::isfinite(height) && height > 0))
-    throw ConfigError("geometry.height", "must be a finite number > 0, got " + std::to_string(height));
+  if (!(bounded(width) && width > 0))
+    throw ConfigError("geometry.width", "must be in (0, 1e+06], got " + number_text(width));
+  if (!(bounded(height) && height > 0))
+    throw ConfigError("geometry.height", "must be in (0, 1e+06], got " + number_text(height));
   if (!(std::isfinite(step_length) && step_length > 0 && step_length < std::min(width, height)))
     throw ConfigError("step_length", "must be in (0, min(width, height)) = (0, " +
-                                         std::to_string(std::min(width, height)) + "), got " +
-                                         std::to_string(step_length));
+                                         number_text(std::min(width, height)) + "), got " + number_text(step_length));
   for (const Segment& s : wall_segments)
-    if (!finite(s.a) || !finite(s.b)) throw ConfigError("geometry.wall_segments", "end points must be finite");
+    if (!bounded(s.a) || !bounded(s.b))
+      throw ConfigError("geometry.wall_segments",
+                        "end points " + point_text(s.a) + " and " + point_text(s.b) + " must be " + bounded_range);
   for (const Rect& r : wall_rects)
-    if (!finite(r) || !(r.x1 > r.x0 && r.y1 > r.y0))
+    if (!bounded(r) || !(r.x1 > r.x0 && r.y1 > r.y0))
       throw ConfigError("geometry.wall_rects",
-                        "rectangle " + rect_text(r) + " must be finite with x1 > x0 and y1 > y0");
-  if (!finite(goal) || !(goal.x1 > goal.x0 && goal.y1 > goal.y0))
+                        "rectangle " + rect_text(r) + " must be " + bounded_range + ", with x1 > x0 and y1 > y0");
+  if (!bounded(goal))
+    throw ConfigError("geometry.goal", "goal region " + rect_text(goal) + " must be " + bounded_range);
+  if (!(goal.x1 > goal.x0 && goal.y1 > goal.y0))
     throw ConfigError("geometry.goal", "goal region " + rect_text(goal) + " must have positive width and height");
   if (!inside_arena(*this, goal))
     throw ConfigError("geometry.goal", "goal region " + rect_text(goal) + " must lie inside the arena");
   for (const Rect& d : doorways) {
-    if (!finite(d) || !(d.x1 > d.x0 && d.y1 > d.y0))
+    if (!bounded(d))
+      throw ConfigError("geometry.doorways", "doorway region " + rect_text(d) + " must be " + bounded_range);
+    if (!(d.x1 > d.x0 && d.y1 > d.y0))
       throw ConfigError("geometry.doorways", "doorway region " + rect_text(d) + " must have positive width and height");
     if (!inside_arena(*this, d))
       throw ConfigError("geometry.doorways", "doorway region " + rect_text(d) + " must lie inside the arena");
   }
   if (starts.empty()) throw ConfigError("geometry.starts", "at least one start point is required");
   for (const Vec2 s : starts) {
-    if (!finite(s) || !(s.x >= 0 && s.x <= width && s.y >= 0 && s.y <= height))
+    if (!bounded(s) || !(s.x >= 0 && s.x <= width && s.y >= 0 && s.y <= height))
       throw ConfigError("geometry.starts", "start " + point_text(s) + " lies outside the arena");
     for (const Rect& r : wall_rects)
       if (r.contains(s))
@@ -156,16 +169,21 @@ void RoomsGeometry::validate(double step_length) const {
   // Reachability: breadth-first search over the lattice start + step * (i, j) with the four
   // deterministic moves (a slip only ever takes one of these moves too).
   constexpr double tolerance = 1e-9;
-  constexpr long long max_points = 4'000'000;
   for (const Vec2 s : starts) {
-    const long long i_lo = static_cast<long long>(std::ceil(-s.x / step_length - tolerance));
-    const long long i_hi = static_cast<long long>(std::floor((width - s.x) / step_length + tolerance));
-    const long long j_lo = static_cast<long long>(std::ceil(-s.y / step_length - tolerance));
-    const long long j_hi = static_cast<long long>(std::floor((height - s.y) / step_length + tolerance));
-    const long long nx = i_hi - i_lo + 1;
-    const long long ny = j_hi - j_lo + 1;
-    if (nx * ny > max_points)
+    // The lattice bounds in doubles first: only once their product is known to be small are they
+    // cast (sides, starts and step are bounded above, so each bound is then within long long).
+    const double x_lo = std::ceil(-s.x / step_length - tolerance);
+    const double x_hi = std::floor((width - s.x) / step_length + tolerance);
+    const double y_lo = std::ceil(-s.y / step_length - tolerance);
+    const double y_hi = std::floor((height - s.y) / step_length + tolerance);
+    if (!((x_hi - x_lo + 1) * (y_hi - y_lo + 1) <= max_lattice_points))
       throw ConfigError("step_length", "too small for the arena: more than 4 million reachable lattice points");
+    const auto i_lo = static_cast<long long>(x_lo);
+    const auto i_hi = static_cast<long long>(x_hi);
+    const auto j_lo = static_cast<long long>(y_lo);
+    const auto j_hi = static_cast<long long>(y_hi);
+    const long long ny = j_hi - j_lo + 1;
+    const long long nx = i_hi - i_lo + 1;
     std::vector<unsigned char> seen(static_cast<std::size_t>(nx * ny), 0);
     auto index = [&](long long i, long long j) { return static_cast<std::size_t>((i - i_lo) * ny + (j - j_lo)); };
     auto position = [&](long long i, long long j) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "subgoal/checked_cast.hpp"
 #include "subgoal/error.hpp"
 
 namespace subgoal::continuous {
@@ -12,8 +13,8 @@ namespace subgoal::continuous {
 SpatialGrid::SpatialGrid(double width, double height, double cell_size) : cell_(cell_size) {
   if (!(std::isfinite(cell_size) && cell_size > 0))
     throw ConfigError("cell_size", "must be a finite number > 0, got " + std::to_string(cell_size));
-  const double cx = std::ceil(width / cell_size);
-  const double cy = std::ceil(height / cell_size);
+  const double cx = std::max(1.0, std::ceil(width / cell_size));
+  const double cy = std::max(1.0, std::ceil(height / cell_size));
   if (!(cx * cy <= 16777216.0)) throw ConfigError("cell_size", "too small for the arena (more than 2^24 index cells)");
   nx_ = std::max(1, static_cast<int>(cx));
   ny_ = std::max(1, static_cast<int>(cy));
@@ -21,8 +22,8 @@ SpatialGrid::SpatialGrid(double width, double height, double cell_size) : cell_(
 }
 
 std::size_t SpatialGrid::cell_of(Vec2 p) const noexcept {
-  const int cx = std::clamp(static_cast<int>(std::floor(p.x / cell_)), 0, nx_ - 1);
-  const int cy = std::clamp(static_cast<int>(std::floor(p.y / cell_)), 0, ny_ - 1);
+  const int cx = clamped_floor(p.x / cell_, 0, nx_ - 1);
+  const int cy = clamped_floor(p.y / cell_, 0, ny_ - 1);
   return static_cast<std::size_t>(cy) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(cx);
 }
 
@@ -54,10 +55,10 @@ void SpatialGrid::erase(Vec2 p, ActionId action) {
 
 std::array<int, num_moves> SpatialGrid::count_within(Vec2 p, double radius) const {
   std::array<int, num_moves> counts{};
-  const int x_lo = std::clamp(static_cast<int>(std::floor((p.x - radius) / cell_)), 0, nx_ - 1);
-  const int x_hi = std::clamp(static_cast<int>(std::floor((p.x + radius) / cell_)), 0, nx_ - 1);
-  const int y_lo = std::clamp(static_cast<int>(std::floor((p.y - radius) / cell_)), 0, ny_ - 1);
-  const int y_hi = std::clamp(static_cast<int>(std::floor((p.y + radius) / cell_)), 0, ny_ - 1);
+  const int x_lo = clamped_floor((p.x - radius) / cell_, 0, nx_ - 1);
+  const int x_hi = clamped_floor((p.x + radius) / cell_, 0, nx_ - 1);
+  const int y_lo = clamped_floor((p.y - radius) / cell_, 0, ny_ - 1);
+  const int y_hi = clamped_floor((p.y + radius) / cell_, 0, ny_ - 1);
   const double r2 = radius * radius;
   for (int cy = y_lo; cy <= y_hi; ++cy) {
     for (int cx = x_lo; cx <= x_hi; ++cx) {

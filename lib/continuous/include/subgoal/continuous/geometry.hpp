@@ -62,8 +62,14 @@ bool segment_meets_rect(Vec2 p, Vec2 q, const Rect& r) noexcept;
 /// or a wall rectangle. Free space is the arena minus the (closed) wall rectangles.
 struct RoomsGeometry {
   std::string name = "continuous-two-rooms-v1";
-  double width = 1.0;   ///< arena width, > 0
-  double height = 1.0;  ///< arena height, > 0
+  /// The largest magnitude of any number of a geometry: sides, coordinates (validate refuses
+  /// larger ones before any arithmetic on them).
+  static constexpr double max_extent = 1e6;
+  /// The most lattice points `validate`'s reachability search visits from one start.
+  static constexpr double max_lattice_points = 4e6;
+
+  double width = 1.0;   ///< arena width, in (0, max_extent]
+  double height = 1.0;  ///< arena height, in (0, max_extent]
   std::vector<Segment> wall_segments;
   std::vector<Rect> wall_rects;
   /// Entering this closed region ends the episode with the goal reward.
@@ -73,8 +79,10 @@ struct RoomsGeometry {
   /// Ground-truth doorway regions (the bottlenecks a detector should find), one per doorway.
   std::vector<Rect> doorways;
 
-  /// Throws subgoal::ConfigError with a clear message on: a non-positive or non-finite size or
-  /// step; a goal region or doorway with non-positive area or outside the arena; no start; a start
+  /// Throws subgoal::ConfigError with a clear message, naming the field and its allowed range, on:
+  /// a size outside (0, max_extent]; a coordinate that is not finite or exceeds max_extent in
+  /// magnitude; a step outside (0, min(width, height)); more than max_lattice_points lattice
+  /// points per start; a goal region or doorway with non-positive area or outside the arena; no start; a start
   /// outside the arena, inside a wall rectangle, on a wall segment or inside the goal; a goal that
   /// no sequence of deterministic moves of length `step_length` reaches from some start.
   /// Complexity: O(V * W) with V = (width / step + 1) * (height / step + 1) lattice points per
