@@ -22,7 +22,9 @@ function(subgoal_test_suite name)
   target_compile_definitions(test_${name} PRIVATE
     SUBGOAL_GOLDEN_DIR="${SUBGOAL_GOLDEN_DIR}"
     SUBGOAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  doctest_discover_tests(test_${name} ADD_LABELS 1 PROPERTIES TIMEOUT 600)
+  # A case with nothing to test here (a missing CPU feature) prints "SUBGOAL_SKIP:" and CTest
+  # reports it as skipped, not passed.
+  doctest_discover_tests(test_${name} ADD_LABELS 1 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SUBGOAL_SKIP: ")
 endfunction()
 
 subgoal_test_suite(core subgoal::core)
@@ -49,6 +51,13 @@ if(SUBGOAL_BUILD_APPS)
 endif()
 
 add_subdirectory(packaging)
+
+# The guard of the suite itself: every CTest entry of a doctest binary selects exactly one case, and
+# every case has one entry (a ';' or ',' in a case name once made entries that ran nothing).
+add_test(NAME ctest.every_entry_runs_one_case
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_ctest_entries.py ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CTEST_COMMAND})
+set_tests_properties(ctest.every_entry_runs_one_case PROPERTIES LABELS meta TIMEOUT 300)
 
 # The Python module's tests (pytest through CTest; exit code 5, "no tests collected", fails too).
 if(SUBGOAL_BUILD_APPS AND SUBGOAL_PYTHON_AVAILABLE)

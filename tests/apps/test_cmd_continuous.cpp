@@ -42,7 +42,7 @@ std::vector<std::string> small(const fs::path& out) {
 
 }  // namespace
 
-TEST_CASE("continuous: writes JSON, manifest, events and figures; the table names the measures") {
+TEST_CASE("continuous: writes JSON, manifest, events and figures - the table names the measures") {
   const fs::path dir = fresh_dir("continuous-ok");
   const Result r = run_cli(small(dir));
   INFO(r.err);
@@ -74,7 +74,7 @@ TEST_CASE("continuous: writes JSON, manifest, events and figures; the table name
   fs::remove_all(dir);
 }
 
-TEST_CASE("continuous: --format json prints the report; same seed, same numbers") {
+TEST_CASE("continuous: --format json prints the report - same seed, same numbers") {
   std::vector<std::string> args = small(fresh_dir("continuous-json"));
   args.pop_back();
   args.pop_back();  // no --out
@@ -203,7 +203,7 @@ TEST_CASE("the binned-map figure shades bins by value / max with the colour bar'
   CHECK(pixel(0.35, 0.8) == fig::white);  // an empty bin
 }
 
-TEST_CASE("continuous --statistic: the variants' settings are recorded; the default config has none of them") {
+TEST_CASE("continuous --statistic: the variants' settings are recorded - the default config has none of them") {
   std::vector<std::string> args = small(fresh_dir("continuous-statistic"));
   args.pop_back();
   args.pop_back();  // no --out

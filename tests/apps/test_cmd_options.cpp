@@ -211,7 +211,7 @@ TEST_CASE("subgoal options --check validates an options file, and a bad one exit
   fs::remove_all(dir);
 }
 
-TEST_CASE("subgoal train --envs reads generated maps with compare's parser; a bad seed exits 2 and writes nothing") {
+TEST_CASE("subgoal train --envs reads generated maps with compare's parser - a bad seed exits 2 and writes nothing") {
   const std::string dir = fresh_dir_path("options-train-generated");
   const Result r =
       run_cli({"train", "--envs", "rooms-v1:seed=3,two-rooms", "--sources", "none", "--runs", "1", "--episodes", "2",

@@ -73,7 +73,7 @@ TEST_CASE("train --preset / --goal-sweep: bad values are usage errors") {
   CHECK(both.err.find("goal-sweep") != std::string::npos);
 }
 
-TEST_CASE("train defaults: pessimistic initial values, a versus-primitives summary; --initial-q checked first") {
+TEST_CASE("train defaults: pessimistic initial values, a versus-primitives summary - --initial-q checked first") {
   const auto dir = fresh_dir("train-defaults");
   const auto r = run_cli({"train", "--sources", "none", "--runs", "2", "--episodes", "3", "--window", "2",
                           "--figure-format", "svg", "--no-progress", "--out", dir.string()});

@@ -58,7 +58,8 @@ int check_intervals(const json& node, const std::string& key, double lo_bound, d
 
 }  // namespace
 
-TEST_CASE("compare: the default console is a leaderboard within 100 columns and 40 lines; --table full has every row") {
+TEST_CASE(
+    "compare: the default console is a leaderboard within 100 columns and 40 lines - --table full has every row") {
   const fs::path dir = fresh_dir("leaderboard");
   const auto r = run_cli({"compare", "--runs", "2", "--episodes", "3", "--no-progress", "--out", dir.string()});
   REQUIRE(r.code == 0);
@@ -122,7 +123,8 @@ TEST_CASE("compare and train: bad --table, --metrics, --sort and --figure-format
   CHECK_FALSE(fs::exists(dir));
 }
 
-TEST_CASE("train: intervals stay in their ranges; --figure-format pdf adds PDFs; the report has every configuration") {
+TEST_CASE(
+    "train: intervals stay in their ranges - --figure-format pdf adds PDFs - the report has every configuration") {
   const fs::path dir = fresh_dir("train-figures");
   const auto r = run_cli({"train", "--envs", "two-rooms", "--sources", "free-energy,random", "--runs", "3",
                           "--episodes", "12", "--detection-episodes", "5", "--learner", "intra-option-q",

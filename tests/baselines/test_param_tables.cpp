@@ -74,7 +74,7 @@ TEST_CASE("param tables: the family-dependent baselines and the free-energy vari
   }
 }
 
-TEST_CASE("param tables: nested configs keep their keys; the table's defaults are the reader's") {
+TEST_CASE("param tables: nested configs keep their keys - the table's defaults are the reader's") {
   // A variant lists min-visits (rate variants only) and then the free-energy keys under their names.
   FreeEnergyVariantConfig entry;
   entry.variant = FreeEnergyVariant::entry;

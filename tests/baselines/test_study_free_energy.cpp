@@ -62,7 +62,7 @@ struct Tally {
 }  // namespace
 
 TEST_SUITE("slow") {
-  TEST_CASE("study: free-energy model changes follow visits; the variants on 2-rooms") {
+  TEST_CASE("study: free-energy model changes follow visits - the variants on 2-rooms") {
     SourceRegistry registry;
     register_core_sources(registry);
     baselines::register_sources(registry);

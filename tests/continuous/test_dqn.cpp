@@ -96,7 +96,7 @@ TEST_CASE("n-step transitions: discounted sums, flushed at the end, truncation b
   CHECK(dqn.buffer()[5].steps == 1);
 }
 
-TEST_CASE("training starts after learning_starts transitions; the target refreshes every k episodes") {
+TEST_CASE("training starts after learning_starts transitions - the target refreshes every k episodes") {
   DqnConfig c;
   c.hidden = {8};
   c.n_step = 1;

@@ -85,7 +85,7 @@ TEST_CASE("free energy memory: a short run on a large open map holds rows only f
   CHECK(src.memory_bytes() <= untouched);
 }
 
-TEST_CASE("free energy memory: an untouched state reads zero statistics; a non-zero initial Q gets a row") {
+TEST_CASE("free energy memory: an untouched state reads zero statistics - a non-zero initial Q gets a row") {
   const auto m = map_from("name strip\n#######\n#S...G#\n#######\n");  // ids 0..4
   FreeEnergySource src(SourceContext{m, 4, 0});
   for (StateId s = 0; s < m->num_states(); ++s)

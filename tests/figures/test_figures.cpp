@@ -69,7 +69,7 @@ fig::GridHeatmap ramp_heatmap() {
 
 }  // namespace
 
-TEST_CASE("palettes: viridis stops, clamping, NaN; 28 distinct series styles, Okabe-Ito colours") {
+TEST_CASE("palettes: viridis stops, clamping, NaN - 28 distinct series styles, Okabe-Ito colours") {
   const auto stops = fig::sequential_stops();
   REQUIRE(stops.size() == 10);
   CHECK(fig::sequential_color(0.0) == stops.front());
@@ -107,7 +107,7 @@ TEST_CASE("formats: parse_formats keeps order, drops duplicates and names the pa
   }
 }
 
-TEST_CASE("heatmap: cells take the colour bar's colour at their value; walls, NaN, markers") {
+TEST_CASE("heatmap: cells take the colour bar's colour at their value - walls, NaN, markers") {
   fig::GridHeatmap h = ramp_heatmap();
   h.subgoals = {Cell{0, 3}};
   h.ground_truth = {Cell{0, 6}};
@@ -152,7 +152,7 @@ TEST_CASE("heatmap: cells take the colour bar's colour at their value; walls, Na
   CHECK_FALSE(fig::heatmap_layout(h).colorbar);
 }
 
-TEST_CASE("heatmap: equal colours share one path; every cell keeps its colour") {
+TEST_CASE("heatmap: equal colours share one path - every cell keeps its colour") {
   // 12 x 15 cells: border walls, four distinct values and a NaN block. Runs of one colour in a row are one
   // rectangle and one colour is one fill, so the SVG has a path per colour, not per cell (180 cells).
   fig::GridHeatmap h;
@@ -245,7 +245,7 @@ TEST_CASE("heatmap: a map above 65536 cells is one embedded image with the cells
   CHECK(marked_svg.size() < 400000);  // as vector markers: 40,000 shapes, about 10 MB
 }
 
-TEST_CASE("heatmap: negative values extend the scale below 0; a constant map uses the scale's bottom") {
+TEST_CASE("heatmap: negative values extend the scale below 0 - a constant map uses the scale's bottom") {
   fig::GridHeatmap h = ramp_heatmap();
   h.value[0] = -9;
   const fig::HeatmapLayout L = fig::heatmap_layout(h);
@@ -338,7 +338,7 @@ TEST_CASE("line plot: legend outside the data, bands inside the axes on a log ax
   CHECK_NOTHROW(fig::render(fig::line_plot_figure(weird), fig::Format::svg));
 }
 
-TEST_CASE("every figure kind: the SVG parses and names every series; PNG and PDF signatures") {
+TEST_CASE("every figure kind: the SVG parses and names every series - PNG and PDF signatures") {
   fig::GridHeatmap h = ramp_heatmap();
   h.subgoals = {Cell{0, 3}};
   h.ground_truth = {Cell{0, 6}};

@@ -151,7 +151,7 @@ TEST_CASE("intra-option SARSA: o_next is the behaviour's pick, drawn even while 
 // ---------------------------------------------------------------------------------------------
 // Intra-option Q-learning (epsilon 1, so that the behaviour's picks differ from the max)
 
-TEST_CASE("intra-option Q-learning: the executing option terminates; targets use the max") {
+TEST_CASE("intra-option Q-learning: the executing option terminates - targets use the max") {
   OptionLearner l = make(LearnerKind::intra_option_q_learning, 1.0);
   Rng rng(seed_for_first_choice(6, 4));
   l.begin_episode(0);

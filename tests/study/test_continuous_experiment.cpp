@@ -113,7 +113,7 @@ ContinuousExperimentConfig small_config() {
 }
 }  // namespace
 
-TEST_CASE("runs are deterministic whatever the thread count; run r uses seed + r") {
+TEST_CASE("runs are deterministic whatever the thread count - run r uses seed + r") {
   ContinuousExperimentConfig c = small_config();
   c.threads = 1;
   long long calls = 0;
@@ -174,7 +174,7 @@ TEST_CASE("checkpoints are cumulative and consistent with the events") {
   CHECK(rep.area_share[0] < rep.area_share[1]);
 }
 
-TEST_CASE("a statistic replaces the event mass and the binned map; events and experience stay the same") {
+TEST_CASE("a statistic replaces the event mass and the binned map - events and experience stay the same") {
   ContinuousExperimentConfig c = small_config();
   c.radii = {0.1, 10.0};  // 10 covers the whole arena: share 1
   const ContinuousReport faithful = run_continuous_experiment(c);

@@ -182,7 +182,7 @@ TEST_SUITE("slow") {
   }
 
   TEST_CASE(
-      "dense reward, optimistic learner (the earlier defaults): ground-truth options do not speed up the corner "
+      "dense reward and optimistic learner (the earlier defaults): ground-truth options do not speed up the corner "
       "transfer tasks") {
     SourceRegistry registry;
     register_core_sources(registry);
