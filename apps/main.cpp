@@ -1,5 +1,6 @@
 // The subgoal command-line tool: everything happens in subgoal::cli::run, which tests call in-process.
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -17,6 +18,9 @@ class NullBuffer : public std::streambuf {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) must fail a write with EFBIG, reported as exit code 1 with the
+  // reason and the previous result set kept, not kill the process by SIGXFSZ (docs/cli-errors.md).
+  std::signal(SIGXFSZ, SIG_IGN);
   // Under an MPI launcher `compare`, `detect` and `train` split their runs across the ranks.
   const subgoal::cli::mpi::Session mpi_session(argc, argv);
   if (!subgoal::cli::mpi::is_root()) {

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "cli/fault_point.hpp"
 #include "cli/output_set.hpp"
 #include "cli/validate.hpp"
 #include "subgoal/error.hpp"
@@ -63,7 +64,7 @@ std::optional<nlohmann::json> Checkpoints::load(std::size_t index) const {
   try {
     nlohmann::json value = nlohmann::json::from_cbor(as_bytes(read_file(path)));
     std::lock_guard lock(mutex_);
-    const_cast<Checkpoints*>(this)->stored_++;
+    ++loaded_;
     return value;
   } catch (const std::exception&) {
     return std::nullopt;  // unreadable: recompute the unit
@@ -73,13 +74,16 @@ std::optional<nlohmann::json> Checkpoints::load(std::size_t index) const {
 void Checkpoints::save(std::size_t index, const nlohmann::json& value) {
   const std::vector<std::uint8_t> bytes = nlohmann::json::to_cbor(value);
   write_file_atomically(unit_file(folder_, index), bytes);
-  std::lock_guard lock(mutex_);
-  ++stored_;
+  {
+    std::lock_guard lock(mutex_);
+    ++saved_;
+  }
+  fault_point(FaultKind::unit);
 }
 
-std::size_t Checkpoints::stored() const {
+std::size_t Checkpoints::loaded() const {
   std::lock_guard lock(mutex_);
-  return stored_;
+  return loaded_;
 }
 
 void Checkpoints::remove() {

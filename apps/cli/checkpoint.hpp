@@ -30,15 +30,16 @@ class Checkpoints {
   std::optional<nlohmann::json> load(std::size_t index) const;
   /// Stores unit `index` atomically (temporary file + rename); thread-safe.
   void save(std::size_t index, const nlohmann::json& value);
-  /// How many units were loaded or stored.
-  std::size_t stored() const;
+  /// How many units were loaded from an earlier run (reused, not recomputed).
+  std::size_t loaded() const;
   /// Removes the folder (after the result set is committed).
   void remove();
 
  private:
   std::string folder_;
   mutable std::mutex mutex_;
-  std::size_t stored_ = 0;
+  mutable std::size_t loaded_ = 0;  // counted by the const load()
+  std::size_t saved_ = 0;
 };
 
 /// `argv` without `--resume`: a resumed set is the set of the uninterrupted command, and its

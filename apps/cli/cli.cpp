@@ -7,6 +7,7 @@
 
 #include "cli/command.hpp"
 #include "cli/common.hpp"
+#include "cli/fault_point.hpp"
 #include "cli/mpi.hpp"
 #include "cli/validate.hpp"
 #include "subgoal/error.hpp"
@@ -94,6 +95,7 @@ int run(int argc, const char* const* argv, std::ostream& out, std::ostream& err)
   // A failure goes through mpi::settle_failure, which lets the other ranks of a distributed run
   // know (nobody waits forever) and prints the error of the first failed rank; one process: it prints.
   try {
+    arm_fault_injection();
     for (const auto& [sub, fn] : actions)
       if (sub->parsed()) {
         if (mpi::is_distributed_command(sub->get_name())) mpi::begin_command();

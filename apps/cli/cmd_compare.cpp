@@ -280,7 +280,7 @@ int run_compare(CompareOptions o, Streams& io) {
   std::optional<OutputSet> output;
   std::optional<Checkpoints> checkpoints;
   if (!o.run.out.empty() && mpi::is_root()) {  // only rank 0 writes (docs/mpi.md)
-    output.emplace(o.run.out);
+    output.emplace(o.run.out, &io.err);
     checkpoints.emplace(
         o.run.out, nlohmann::json({{"command", "compare"}, {"config", config_json}, {"version", library_version()}}),
         o.resume);
@@ -305,6 +305,9 @@ int run_compare(CompareOptions o, Streams& io) {
   }
   const SweepResult result = score_sweep(config, std::move(completed));
   bar.finish();
+  if (o.resume && checkpoints)
+    io.err << fmt::format("resume: {} of {} runs reused from the checkpoints, {} computed\n", checkpoints->loaded(),
+                          total, total - checkpoints->loaded());
   // The table: one row per (room, slip, source) at the last checkpoint.
   const int last_checkpoint = config.checkpoints.empty() ? config.run.episodes : config.checkpoints.back();
   std::vector<std::vector<std::string>> table = {{"env", "p", "source"}};

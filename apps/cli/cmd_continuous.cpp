@@ -344,7 +344,7 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
     rethrow_as_flag(e);
   }
   std::optional<OutputSet> output;  // the output folder is checked before any work
-  if (!o.out.empty()) output.emplace(o.out);
+  if (!o.out.empty()) output.emplace(o.out, &io.err);
 
   ProgressBar bar(io.err, "continuous", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
   const ContinuousReport rep =

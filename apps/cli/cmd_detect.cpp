@@ -58,7 +58,7 @@ int run_detect(const DetectOptions& o, Streams& io) {
     throw ConfigError("transitions", "--transitions replays one log in one process: run it without mpirun");
   if (mpi::distributed()) config.validate();  // run_sweep's own check, before the ranks start work
   // Only rank 0 writes (docs/mpi.md); then every rank has checked its input and the work starts.
-  if (!o.run.out.empty() && mpi::is_root()) output.emplace(o.run.out);
+  if (!o.run.out.empty() && mpi::is_root()) output.emplace(o.run.out, &io.err);
   mpi::all_ready([&] {
     return nlohmann::json({{"config", sweep_to_json(config)}, {"version", library_version()}}).dump();
   });

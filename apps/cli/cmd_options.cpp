@@ -158,7 +158,7 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
   const OptionPolicyConfig policy_config;
   const auto params = options_detail::source_params(o.params, sources);
   note_fast_kernel_fallback(source_params_json(params), io.err);
-  OutputSet output(o.out);  // the output folder is checked before any work
+  OutputSet output(o.out, &io.err);  // the output folder is checked before any work
 
   const GridWorld env(map, world);
   ExperienceRecorder recorder(env.num_states());

@@ -268,7 +268,7 @@ int run_train(const TrainOptions& o, Streams& io) {
   std::optional<OutputSet> output;  // the output folder is checked before any work
   std::optional<Checkpoints> checkpoints;
   if (!o.out.empty() && mpi::is_root()) {  // only rank 0 writes (docs/mpi.md)
-    output.emplace(o.out);
+    output.emplace(o.out, &io.err);
     nlohmann::json fingerprint = {
         {"command", "train"}, {"argv", argv_without_resume(o.argv)}, {"version", library_version()}};
     for (const auto& map : maps) fingerprint["maps"].push_back(map->to_text());
@@ -335,6 +335,9 @@ int run_train(const TrainOptions& o, Streams& io) {
     if (checkpoints) checkpoints->save(m, downstream_result_to_json(results.back()));
   }
   bar.finish();
+  if (o.resume && checkpoints)
+    io.err << fmt::format("resume: {} of {} environments reused from the checkpoints, {} computed\n",
+                          checkpoints->loaded(), maps.size(), maps.size() - checkpoints->loaded());
 
   // Reports.
   const Schedule& sch = config.learner.sarsa.schedule;

@@ -5,14 +5,18 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <ostream>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
+#include "cli/fault_point.hpp"
 #include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 
@@ -59,6 +63,25 @@ void remove_stale_staging(const fs::path& parent, const std::string& name) {
   }
 }
 
+/// Whether `folder/manifest.json` is a manifest `subgoal` wrote: a JSON object whose "tool" is
+/// "subgoal" (make_manifest). A file of the same name written by anything else is not a marker.
+bool is_subgoal_manifest(const fs::path& folder) {
+  std::ifstream in(folder / "manifest.json", std::ios::binary);
+  if (!in) return false;
+  const nlohmann::json doc = nlohmann::json::parse(in, nullptr, false);
+  return doc.is_object() && doc.value("tool", std::string()) == "subgoal";
+}
+
+/// The process id recorded in a lock file, or 0.
+long lock_owner(int fd) {
+  char text[32] = {};
+  const ssize_t n = ::pread(fd, text, sizeof text - 1, 0);
+  if (n <= 0) return 0;
+  char* end = nullptr;
+  const long pid = std::strtol(text, &end, 10);
+  return end != text ? pid : 0;
+}
+
 }  // namespace
 
 void write_whole_file(const std::string& path, std::string_view content) {
@@ -83,7 +106,7 @@ void write_whole_file(const std::string& path, std::string_view content) {
   if (::close(fd) != 0) throw Error(fmt::format("cannot write '{}': {}", path, os_reason(errno)));
 }
 
-OutputSet::OutputSet(std::string target) : target_(std::move(target)) {
+OutputSet::OutputSet(std::string target, std::ostream* notes) : target_(std::move(target)) {
   if (target_.empty()) throw ConfigError("out", "an empty folder name is not allowed");
   fs::path given(target_);
   if (!given.has_filename()) given = given.parent_path();  // "dir/" names "dir"
@@ -102,16 +125,17 @@ OutputSet::OutputSet(std::string target) : target_(std::move(target)) {
   if (fs::exists(status)) {
     if (!fs::is_directory(status))
       throw ConfigError("out", fmt::format("'{}' exists and is not a folder", escape_for_message(target_)));
-    if (!fs::is_empty(absolute, ec) && !fs::exists(absolute / "manifest.json"))
-      throw ConfigError("out", fmt::format("'{}' is a folder with other files and no manifest.json, so not a subgoal "
-                                           "result set; a result set replaces its folder as a whole: choose a new or "
-                                           "empty folder",
+    if (!fs::is_empty(absolute, ec) && !is_subgoal_manifest(absolute))
+      throw ConfigError("out", fmt::format("'{}' is a folder with other files and no manifest.json written by subgoal, "
+                                           "so not a subgoal result set; a result set replaces its folder as a whole: "
+                                           "choose a new or empty folder",
                                            escape_for_message(target_)));
   }
   fs::create_directories(parent, ec);
   if (ec || !fs::is_directory(parent))
     throw ConfigError("out", fmt::format("cannot create the folder '{}': {}", escape_for_message(parent.string()),
                                          ec ? ec.message() : "not a folder"));
+  lock(parent, name, notes);
   remove_stale_staging(parent, name);
   staging_ = (parent / fmt::format(".{}.tmp-{}", name, static_cast<long>(::getpid()))).string();
   if (::mkdir(staging_.c_str(), 0755) != 0) {
@@ -124,9 +148,56 @@ OutputSet::OutputSet(std::string target) : target_(std::move(target)) {
 }
 
 OutputSet::~OutputSet() {
-  if (committed_ || staging_.empty()) return;
   std::error_code ec;
-  fs::remove_all(staging_, ec);
+  if (!committed_ && !staging_.empty()) fs::remove_all(staging_, ec);
+  if (lock_fd_ >= 0) {
+    // Unlink while still holding the lock: a process that opened the old file then finds, after
+    // its flock, that the path no longer names it, and retries on a new file.
+    (void)::unlink(lock_path_.c_str());
+    ::close(lock_fd_);
+  }
+}
+
+void OutputSet::lock(const fs::path& parent, const std::string& name, std::ostream* notes) {
+  lock_path_ = (parent / fmt::format(".{}.lock", name)).string();
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      const int error = errno;
+      const std::string message =
+          fmt::format("cannot create the lock '{}': {}", escape_for_message(lock_path_), os_reason(error));
+      if (is_user_error(error)) throw ConfigError("out", message);
+      throw Error(message);
+    }
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const long owner = lock_owner(fd);
+      ::close(fd);
+      throw ConfigError(
+          "out", fmt::format("'{}' is being written by another subgoal process{}; wait for it to end, or "
+                             "choose another --out",
+                             escape_for_message(target_), owner > 0 ? fmt::format(" (pid {})", owner) : std::string()));
+    }
+    struct stat held {};
+    struct stat named {};
+    if (::fstat(fd, &held) != 0 || ::stat(lock_path_.c_str(), &named) != 0 || held.st_ino != named.st_ino ||
+        held.st_dev != named.st_dev) {
+      ::close(fd);  // the previous holder removed this file between our open and our flock
+      continue;
+    }
+    const long previous = lock_owner(fd);
+    if (previous > 0 && notes != nullptr)
+      *notes << fmt::format("note: took over the lock of '{}' left by process {}, which is gone\n",
+                            escape_for_message(target_), previous);
+    const std::string pid = std::to_string(static_cast<long>(::getpid())) + "\n";
+    if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+      const int error = errno;
+      ::close(fd);
+      throw Error(fmt::format("cannot write the lock '{}': {}", escape_for_message(lock_path_), os_reason(error)));
+    }
+    lock_fd_ = fd;
+    return;
+  }
+  throw Error(fmt::format("cannot take the lock '{}': it keeps being replaced", escape_for_message(lock_path_)));
 }
 
 std::string OutputSet::path(std::string_view relative) const { return staging_ + "/" + std::string(relative); }
@@ -139,6 +210,7 @@ void OutputSet::make_folder(std::string_view relative) {
 
 void OutputSet::write(std::string_view relative, std::string_view content) {
   write_whole_file(path(relative), content);
+  fault_point(FaultKind::file);
 }
 
 bool OutputSet::write_figure(std::string_view relative_stem, const std::function<figures::Figure()>& draw,

@@ -7,6 +7,7 @@
 /// mix, whatever the moment a run is killed. Staging folders of dead processes are removed when
 /// the next run on the same target starts.
 
+#include <filesystem>
 #include <functional>
 #include <iosfwd>
 #include <string>
@@ -25,12 +26,16 @@ void write_whole_file(const std::string& path, std::string_view content);
 
 class OutputSet {
  public:
-  /// Checks `target` before any work and prepares the staging folder. Throws ConfigError("out",
-  /// ...) (exit code 2) when the target is unusable: an existing non-folder, a non-empty folder
-  /// that is not a previous result set (no manifest.json: it would be replaced as a whole), a
-  /// path whose folder cannot be created or written. Removes stale staging folders of `target`.
-  explicit OutputSet(std::string target);
-  /// Removes the staging folder unless committed.
+  /// Checks `target` before any work, takes the writer lock and prepares the staging folder.
+  /// Throws ConfigError("out", ...) (exit code 2) when the target is unusable: an existing
+  /// non-folder, a non-empty folder that is not a previous result set (only a manifest.json that
+  /// `subgoal` wrote, with "tool": "subgoal", marks one: anything else would be replaced as a
+  /// whole), a path whose folder cannot be created or written, or a target another live process
+  /// is writing (the lock `.NAME.lock` beside it, an flock held for this object's lifetime; the
+  /// message names that process). A lock left by a dead process is taken over, with a note on
+  /// `notes`. Removes stale staging folders of `target`.
+  explicit OutputSet(std::string target, std::ostream* notes = nullptr);
+  /// Removes the staging folder unless committed, and releases the lock.
   ~OutputSet();
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
@@ -57,9 +62,13 @@ class OutputSet {
   static std::string resume_folder(const std::string& target);
 
  private:
+  void lock(const std::filesystem::path& parent, const std::string& name, std::ostream* notes);
+
   std::string target_;
   std::string absolute_target_;
   std::string staging_;
+  std::string lock_path_;
+  int lock_fd_ = -1;
   bool committed_ = false;
   std::vector<std::string> figure_failures_;
 };

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <thread>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
@@ -477,8 +478,11 @@ int shell(const std::string& command) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-/// Starts `subgoal ARGS` as a child process (stdout/stderr to /dev/null).
-pid_t spawn(const std::vector<std::string>& args) {
+/// Starts `subgoal ARGS` as a child process (stdout to /dev/null, stderr to `err_log`). A
+/// non-empty `fault` is set as SUBGOAL_FAULT (docs/cli-errors.md, "Fault injection"): the child
+/// kills itself at that exact event, where a kill from here would have to guess it from the clock.
+pid_t spawn(const std::vector<std::string>& args, const std::string& fault = "",
+            const std::string& err_log = "/dev/null") {
   const pid_t pid = ::fork();
   if (pid == 0) {
     std::vector<char*> argv;
@@ -487,17 +491,23 @@ pid_t spawn(const std::vector<std::string>& args) {
     std::vector<std::string> copy = args;
     for (auto& a : copy) argv.push_back(a.data());
     argv.push_back(nullptr);
+    if (fault.empty())
+      ::unsetenv("SUBGOAL_FAULT");
+    else
+      ::setenv("SUBGOAL_FAULT", fault.c_str(), 1);
     std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
+    std::freopen(err_log.c_str(), "w", stderr);
     ::execv(SUBGOAL_CLI_BINARY, argv.data());
     std::_Exit(127);
   }
   return pid;
 }
 
+/// The child's exit code; -9 when SIGKILL ended it, -1 for any other signal.
 int wait_for(pid_t pid) {
   int status = 0;
   ::waitpid(pid, &status, 0);
+  if (WIFSIGNALED(status)) return WTERMSIG(status) == SIGKILL ? -9 : -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -522,6 +532,19 @@ std::vector<std::string> sweep_args(const fs::path& out, int seed) {
           out.string()};
 }
 
+/// A resumed set against the uninterrupted `reference`: byte-identical but for the manifests
+/// (they record the --out folder), nothing left beside it; both folders are removed.
+void check_resumed_set(const fs::path& reference, const fs::path& out) {
+  auto expected = snapshot(reference);
+  auto got = snapshot(out);
+  expected.erase("manifest.json");
+  got.erase("manifest.json");
+  CHECK(got == expected);
+  CHECK(siblings(out).empty());
+  fs::remove_all(reference);
+  fs::remove_all(out);
+}
+
 std::size_t stored_units(const fs::path& out) {
   const fs::path folder = out.parent_path() / dot_name(out, ".resume");
   std::size_t n = 0;
@@ -543,19 +566,17 @@ TEST_CASE("reliability: a failed write to standard output exits 1 with the reaso
   CHECK(shell(std::string(SUBGOAL_CLI_BINARY) + " list > /dev/null") == 0);
 }
 
-TEST_CASE("reliability: compare --resume after a kill redoes no completed run and is byte-identical") {
+TEST_CASE("reliability: compare --resume after a kill reuses every stored run and is byte-identical") {
   const fs::path reference = fresh_dir("reliability-resume-ref");
   const fs::path out = fresh_dir("reliability-resume");
+  const fs::path log = fresh_dir("reliability-resume.log");
   REQUIRE(wait_for(spawn(sweep_args(reference, 5))) == 0);
-  auto expected = snapshot(reference);
-  // Kill the sweep once a few runs are stored.
-  const pid_t pid = spawn(sweep_args(out, 5));
-  while (stored_units(out) < 3 && ::waitpid(pid, nullptr, WNOHANG) == 0)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  ::kill(pid, SIGKILL);
-  wait_for(pid);
+  // The sweep kills itself right after storing its 7th run (of 24; two threads, so a second run
+  // may land on disk before the kill).
+  REQUIRE(wait_for(spawn(sweep_args(out, 5), "unit:7")) == -9);
   const std::size_t stored = stored_units(out);
-  CHECK(stored >= 3);
+  CHECK(stored >= 7);
+  CHECK(stored <= 8);
   CHECK_FALSE(fs::exists(out));  // no set yet, and certainly not a partial one
   // A different configuration cannot resume these runs.
   auto other = sweep_args(out, 6);
@@ -563,59 +584,145 @@ TEST_CASE("reliability: compare --resume after a kill redoes no completed run an
   CHECK(wait_for(spawn(other)) == 2);
   auto args = sweep_args(out, 5);
   args.push_back("--resume");
-  REQUIRE(wait_for(spawn(args)) == 0);
-  auto got = snapshot(out);
-  // The manifests record the --out folder; everything else is byte-identical.
-  expected.erase("manifest.json");
-  got.erase("manifest.json");
-  CHECK(got == expected);
-  CHECK(siblings(out).empty());
-  fs::remove_all(reference);
-  fs::remove_all(out);
+  REQUIRE(wait_for(spawn(args, "", log.string())) == 0);
+  // The resumed run says how many runs it reused: exactly those stored, none recomputed.
+  CHECK(subgoal::read_file(log.string()) ==
+        fmt::format("resume: {} of 24 runs reused from the checkpoints, {} computed\n", stored, 24 - stored));
+  check_resumed_set(reference, out);
+  fs::remove(log);
 }
 
-TEST_CASE("reliability: kill -9 at random points never leaves a mixed set; --resume completes it" *
+TEST_CASE("reliability: train --resume after a kill reuses the stored environment and is byte-identical") {
+  const fs::path reference = fresh_dir("reliability-train-resume-ref");
+  const fs::path out = fresh_dir("reliability-train-resume");
+  const fs::path log = fresh_dir("reliability-train-resume.log");
+  const auto train_args = [](const fs::path& folder) {
+    return std::vector<std::string>{
+        "train",      "--envs",       "two-rooms,four-rooms", "--sources", "free-energy", "--runs", "2",
+        "--episodes", "10",           "--detection-episodes", "10",        "--threads",   "2",      "--no-progress",
+        "--out",      folder.string()};
+  };
+  REQUIRE(wait_for(spawn(train_args(reference))) == 0);
+  REQUIRE(wait_for(spawn(train_args(out), "unit:1")) == -9);  // after the first environment
+  CHECK(stored_units(out) == 1);
+  CHECK_FALSE(fs::exists(out));
+  auto args = train_args(out);
+  args.push_back("--resume");
+  REQUIRE(wait_for(spawn(args, "", log.string())) == 0);
+  // The killed run's lock is taken over (a note), and exactly one environment is reused.
+  const std::string note = subgoal::read_file(log.string());
+  CHECK(note.find("note: took over the lock of") == 0);
+  CHECK(note.substr(note.find('\n') + 1) == "resume: 1 of 2 environments reused from the checkpoints, 1 computed\n");
+  check_resumed_set(reference, out);
+  fs::remove(log);
+}
+
+TEST_CASE(
+    "reliability: one writer per result set - a second is refused naming the first - a dead one's lock is taken") {
+  const fs::path out = fresh_dir("reliability-lock");
+  const fs::path log = fresh_dir("reliability-lock.log");
+  const auto args = std::vector<std::string>{"detect", "--env",         "two-rooms", "--episodes",
+                                             "3",      "--no-progress", "--out",     out.string()};
+  {
+    const subgoal::cli::OutputSet holder(out.string());  // this process writes `out` now
+    CHECK(fs::exists(out.parent_path() / dot_name(out, ".lock")));
+    CHECK(wait_for(spawn(args, "", log.string())) == 2);
+    CHECK(subgoal::read_file(log.string()) ==
+          fmt::format("error: out: '{}' is being written by another subgoal process (pid {}); wait for it to end, or "
+                      "choose another --out\n",
+                      out.string(), static_cast<long>(::getpid())));
+    CHECK_FALSE(fs::exists(out));
+  }
+  CHECK_FALSE(fs::exists(out.parent_path() / dot_name(out, ".lock")));  // released and removed
+  // A lock file left by a killed process (its pid is gone) is taken over, with a note.
+  const pid_t gone = ::fork();
+  if (gone == 0) std::_Exit(0);
+  wait_for(gone);
+  subgoal::write_file_atomically((out.parent_path() / dot_name(out, ".lock")).string(), fmt::format("{}\n", gone));
+  REQUIRE(wait_for(spawn(args, "", log.string())) == 0);
+  CHECK(subgoal::read_file(log.string())
+            .find(fmt::format("note: took over the lock of '{}' left by process {}, which is gone", out.string(),
+                              static_cast<long>(gone))) != std::string::npos);
+  CHECK(fs::exists(out / "result.json"));
+  CHECK(siblings(out).empty());
+  fs::remove_all(out);
+  fs::remove(log);
+}
+
+TEST_CASE("reliability: a folder with a manifest.json that subgoal did not write is not a result set") {
+  const fs::path project = fresh_dir("reliability-foreign");
+  fs::create_directories(project / "src");
+  subgoal::write_file_atomically((project / "manifest.json").string(), "{\"name\": \"my-web-app\"}\n");
+  subgoal::write_file_atomically((project / "notes.txt").string(), "notes\n");
+  subgoal::write_file_atomically((project / "src" / "main.c").string(), "int main(void) { return 0; }\n");
+  const auto before = snapshot(project);
+  const fs::path log = fresh_dir("reliability-foreign.log");
+  CHECK(wait_for(spawn({"detect", "--env", "two-rooms", "--episodes", "3", "--no-progress", "--out", project.string()},
+                       "", log.string())) == 2);
+  CHECK(subgoal::read_file(log.string()).find("no manifest.json written by subgoal") != std::string::npos);
+  CHECK(snapshot(project) == before);
+  // A manifest that is not even JSON is no marker either; subgoal's own manifest is.
+  subgoal::write_file_atomically((project / "manifest.json").string(), "tool: subgoal\n");
+  CHECK(wait_for(spawn(
+            {"detect", "--env", "two-rooms", "--episodes", "3", "--no-progress", "--out", project.string()})) == 2);
+  fs::remove_all(project);
+  const fs::path own = fresh_dir("reliability-own");
+  const auto own_args = std::vector<std::string>{"detect", "--env",         "two-rooms", "--episodes",
+                                                 "3",      "--no-progress", "--out",     own.string()};
+  REQUIRE(wait_for(spawn(own_args)) == 0);
+  CHECK(wait_for(spawn(own_args)) == 0);  // replaces its own previous set
+  fs::remove_all(own);
+  fs::remove(log);
+}
+
+TEST_CASE("reliability: SUBGOAL_FAULT is checked before any work") {
+  const fs::path out = fresh_dir("reliability-fault-bad");
+  const fs::path log = fresh_dir("reliability-fault-bad.log");
+  CHECK(wait_for(spawn(sweep_args(out, 5), "unit:x", log.string())) == 2);
+  CHECK(subgoal::read_file(log.string()).find("SUBGOAL_FAULT: expected unit:N or file:N with N >= 1") !=
+        std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+  fs::remove(log);
+}
+
+TEST_CASE("reliability: kill -9 at every kind of moment never leaves a mixed set - --resume completes it" *
           doctest::test_suite("slow")) {
   const fs::path out = fresh_dir("reliability-kill");
   // The old set (seed 7) and the new one (seed 5), both written to the same folder.
-  const auto start = std::chrono::steady_clock::now();
   REQUIRE(wait_for(spawn(sweep_args(out, 5))) == 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto new_set = snapshot(out);
   REQUIRE(wait_for(spawn(sweep_args(out, 7))) == 0);
   const auto old_set = snapshot(out);
   REQUIRE(old_set != new_set);
-  std::mt19937 rng(20240601);
-  std::uniform_real_distribution<double> when(0.0, 1.1 * seconds);
-  int killed_mid_way = 0;
-  for (int trial = 0; trial < 24; ++trial) {
-    CAPTURE(trial);
-    // Each trial starts from the old set and kills the new sweep at a random moment.
+  const std::size_t files = new_set.size();
+  REQUIRE(files > 10);
+  // Fault points instead of clock times: after the first and the last run stored, at runs in
+  // between, and after each of several files of the result set staged.
+  std::vector<std::string> faults;
+  for (const int unit : {1, 2, 5, 9, 13, 17, 21, 24}) faults.push_back(fmt::format("unit:{}", unit));
+  // (the set's files less report.html, which the report writer writes: the last fault point
+  // fires after every other file is staged.)
+  for (const std::size_t file : {std::size_t{1}, std::size_t{2}, files / 2, files - 1})
+    faults.push_back(fmt::format("file:{}", file));
+  for (const std::string& fault : faults) {
+    CAPTURE(fault);
+    // Each trial starts from the old set and kills the new sweep at its fault point.
     REQUIRE(wait_for(spawn(sweep_args(out, 7))) == 0);
-    const pid_t pid = spawn(sweep_args(out, 5));
-    std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
-    const bool finished = ::waitpid(pid, nullptr, WNOHANG) != 0;
-    if (!finished) {
-      ::kill(pid, SIGKILL);
-      wait_for(pid);
-      killed_mid_way += stored_units(out) > 0;
-    }
-    const auto seen = snapshot(out);
-    CHECK((seen == old_set || seen == new_set));
+    REQUIRE(wait_for(spawn(sweep_args(out, 5), fault)) == -9);
+    CHECK(snapshot(out) == old_set);  // killed before the commit: the old set, whole
     auto args = sweep_args(out, 5);
     args.push_back("--resume");
     REQUIRE(wait_for(spawn(args)) == 0);
     CHECK(snapshot(out) == new_set);
     CHECK(siblings(out).empty());
   }
-  CHECK(killed_mid_way >= 10);
   fs::remove_all(out);
 }
 #endif
 
 #ifdef SUBGOAL_CLI_BINARY
 TEST_CASE(
-    "reliability: a write that fails mid-set (like a full disk) exits 1 with the reason; old set kept, runs kept") {
+    "reliability: a write that fails mid-set (like a full disk) exits 1 with the reason - old set kept, runs kept") {
   // The shell's file-size limit (ulimit -f, 1024-byte blocks) stands in for a full disk: with SIGXFSZ
   // ignored (inherited through exec) a write past the limit fails with EFBIG, as one fails with ENOSPC
   // on a full disk. The previous result set must stay as it was, no staging folder may remain, and
@@ -629,12 +736,16 @@ TEST_CASE(
   const auto before = snapshot(out);
   REQUIRE(before.count("results.json") == 1);
   const fs::path log = fresh_dir("reliability-full.log");
-  CHECK(shell("trap '' XFSZ; ulimit -f 16; " + binary + args + out.string() + " --seed 2 > /dev/null 2> " +
-              log.string()) == 1);
-  const std::string message = subgoal::read_file(log.string());
-  CHECK(message.find("cannot write") != std::string::npos);
-  CHECK(message.find("File too large") != std::string::npos);  // the operating system's reason
-  CHECK(snapshot(out) == before);                              // the old set, whole
+  // A plain `ulimit -f` (SIGXFSZ at its default, which kills) and one with the signal ignored by
+  // the caller give the same documented exit 1: the tool ignores SIGXFSZ itself.
+  for (const std::string limit : {"ulimit -f 16; ", "trap '' XFSZ; ulimit -f 16; "}) {
+    CAPTURE(limit);
+    CHECK(shell(limit + binary + args + out.string() + " --seed 2 > /dev/null 2> " + log.string()) == 1);
+    const std::string message = subgoal::read_file(log.string());
+    CHECK(message.find("cannot write") != std::string::npos);
+    CHECK(message.find("File too large") != std::string::npos);  // the operating system's reason
+    CHECK(snapshot(out) == before);                              // the old set, whole
+  }
   const std::vector<std::string> beside = siblings(out);
   for (const auto& name : beside) CHECK(name.find(".tmp-") == std::string::npos);            // no staging left
   CHECK(std::find(beside.begin(), beside.end(), dot_name(out, ".resume")) != beside.end());  // the runs
