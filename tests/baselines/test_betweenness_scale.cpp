@@ -190,15 +190,42 @@ TEST_CASE("betweenness scale: recompute-every k changes scores only at episodes 
 }
 
 TEST_CASE("betweenness scale: recompute-every=1 is today's source, bit for bit") {
+  // With k = 1 the source recomputes at every episode end: its scores must be, bit for bit, what
+  // a computation from scratch gives on the graph observed so far (all the experience up to that
+  // episode, counted anew): exact Brandes for pivots 0, and for K pivots the Brandes-Pich estimate
+  // from the pivots of Rng(derive_seed(seed, e)) after episode e. The default (no recompute-every
+  // given) is k = 1 and must give the same bits.
   const auto map = test::parse_map(test::two_rooms_text);
   const auto experience = test::record_experience(map, 6, 9);
   const auto registry = test::full_registry();
-  for (const char* pivots : {"0", "12"}) {
+  const std::uint64_t seed = 2;
+  for (const int pivots : {0, 12}) {
     INFO("pivots " << pivots);
-    auto implicit = registry.create("betweenness", test::context_for(map, 2), {{"pivots", pivots}});
+    const std::string value = std::to_string(pivots);
+    auto implicit = registry.create("betweenness", test::context_for(map, seed), {{"pivots", value}});
     auto explicit_one =
-        registry.create("betweenness", test::context_for(map, 2), {{"pivots", pivots}, {"recompute-every", "1"}});
-    CHECK(scores_per_episode(*implicit, experience) == scores_per_episode(*explicit_one, experience));
+        registry.create("betweenness", test::context_for(map, seed), {{"pivots", value}, {"recompute-every", "1"}});
+    const auto incremental = scores_per_episode(*explicit_one, experience);
+    REQUIRE(incremental.size() == experience.size());
+    for (std::size_t e = 0; e < experience.size(); ++e) {
+      INFO("after episode " << e + 1);
+      const test::Experience so_far(experience.begin(), experience.begin() + static_cast<std::ptrdiff_t>(e) + 1);
+      const CompactGraph g = compact_graph(test::counts_of(so_far, map->num_states()), GraphKind::undirected);
+      const int n = g.num_vertices();
+      REQUIRE(n > pivots);  // so that K = 12 is a real estimate, not the exact fallback
+      std::vector<double> values;
+      if (pivots == 0) {
+        values = exact_betweenness(g);
+      } else {
+        Rng rng(derive_seed(seed, e));
+        values = pivot_betweenness(g, draw_pivots(n, pivots, rng));
+      }
+      std::vector<double> expected(static_cast<std::size_t>(map->num_states()), 0.0);
+      for (int v = 0; v < n; ++v)
+        expected[static_cast<std::size_t>(g.states[static_cast<std::size_t>(v)])] = values[static_cast<std::size_t>(v)];
+      CHECK(incremental[e] == expected);
+    }
+    CHECK(scores_per_episode(*implicit, experience) == incremental);
   }
 }
 

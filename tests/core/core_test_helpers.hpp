@@ -1,5 +1,7 @@
 #pragma once
 // Small helpers shared by the core test files (not a test file itself: the suite globs *.cpp).
+#include <doctest/doctest.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -7,6 +9,7 @@
 
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/free_energy.hpp"
+#include "subgoal/free_energy_fast.hpp"
 #include "subgoal/grid_map.hpp"
 #include "subgoal/random.hpp"
 #include "subgoal/sarsa.hpp"
@@ -63,6 +66,17 @@ inline std::vector<ActionStats> random_action_stats(Rng& rng, int n) {
     s.s2 = s.n * (s.q * s.q + spread * spread);
   }
   return st;
+}
+
+/// Whether the fast kernel can run here. When it cannot (no AVX2/FMA, a build without it, or
+/// SUBGOAL_FAST_KERNEL=off) there is nothing to test, and that must not show as a pass: the case
+/// prints the marker "SUBGOAL_SKIP:", which CTest's SKIP_REGULAR_EXPRESSION turns into a reported
+/// skip (tests/CMakeLists.txt), and returns false.
+inline bool fast_kernel_or_skip() {
+  if (fast_kernel_available()) return true;
+  MESSAGE("SUBGOAL_SKIP: " << (cpu_has_fast_kernel() ? "SUBGOAL_FAST_KERNEL=off switches the fast kernel off"
+                                                     : "this CPU has no AVX2/FMA (or the build no fast kernel)"));
+  return false;
 }
 
 }  // namespace subgoal::test

@@ -1,14 +1,17 @@
 // Behaviour, measured not assumed (issue 2, docs/specification.md "Schedules"): how often the free-energy
-// detector puts a subgoal within one cell of the 2-rooms doorway after episode 50, over seeds
-// 1..1000 at slip 0.33, under both schedule presets, beside the chance rate of as many uniformly
-// random non-goal free cells. The rates are pinned at what the library measured, with a tolerance
-// of 3 standard errors; nothing in the method is tuned to them.
+// detector puts a subgoal within one cell of the 2-rooms doorway after episode 50 at slip 0.33,
+// under both schedule presets, beside the chance rate of as many uniformly random non-goal free
+// cells. Seeds 1..1000 are deterministic, so their outcome is pinned exactly (a regression check,
+// not a statistical one); the statistical claims are made on fresh seeds 1001..2000 with their own
+// standard errors. Nothing in the method is tuned to them.
 #include <doctest/doctest.h>
 
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "subgoal/benchmark_rooms.hpp"
@@ -29,18 +32,18 @@ double binomial_ratio(int a, int b, int k) {
 
 struct Measured {
   int runs = 0;
-  int hits = 0;                                // a subgoal within Chebyshev distance 1 of the doorway
-  int door_hits = 0;                           // a subgoal on the doorway cell itself
-  double chance = 0.0;                         // expected hit rate of as many random non-goal free cells
-  double precision = 0.0;                      // mean over runs of precision at tolerance 1 (0 when nothing detected)
-  double precision_sd = 0.0, chance_sd = 0.0;  // per-run standard deviations
-  long long detected = 0, correct = 0;         // pooled over runs
+  int hits = 0;                          // a subgoal within Chebyshev distance 1 of the doorway
+  int door_hits = 0;                     // a subgoal on the doorway cell itself
+  double chance = 0.0;                   // expected hit rate of as many random non-goal free cells
+  double precision = 0.0;                // mean over runs of precision at tolerance 1 (0 when nothing detected)
+  double excess = 0.0, excess_sd = 0.0;  // per run: hit (0 or 1) - its chance rate; mean and sd
+  long long detected = 0, correct = 0;   // pooled over runs
   long long non_goal_detected = 0;
   int goal_detected = 0;
   int empty = 0;
 };
 
-Measured measure(const std::string& preset, int seeds) {
+Measured measure(const std::string& preset, int first_seed, int seeds) {
   const auto map = std::make_shared<const GridMap>(load_benchmark_room("two-rooms"));
   GridWorldConfig world;
   world.slip = 0.33;
@@ -60,8 +63,8 @@ Measured measure(const std::string& preset, int seeds) {
   DetectionRunConfig run;
   run.episodes = 50;
   Measured r;
-  double precision2 = 0.0, chance2 = 0.0;
-  for (int seed = 1; seed <= seeds; ++seed) {
+  double excess2 = 0.0;
+  for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
     Sarsa learner(env.num_states(), env.num_actions(), sarsa);
     FreeEnergySource source(SourceContext{map, env.num_actions(), static_cast<std::uint64_t>(seed)});
     SubgoalSource* sources[] = {&source};
@@ -82,7 +85,6 @@ Measured measure(const std::string& preset, int seeds) {
     r.door_hits += hits_any_doorway(cells, truth, 0);
     const DetectionScore score = score_detection(cells, truth, 1);
     r.precision += score.precision;
-    precision2 += score.precision * score.precision;
     r.detected += score.detected;
     r.correct += score.correct;
     r.non_goal_detected += non_goal;
@@ -91,39 +93,54 @@ Measured measure(const std::string& preset, int seeds) {
     // of the 7 near-doorway cells with probability 1 - C(93, k) / C(100, k).
     const double chance = 1.0 - binomial_ratio(pool - near, pool, non_goal);
     r.chance += chance;
-    chance2 += chance * chance;
+    const double excess = (hits_any_doorway(cells, truth, 1) ? 1.0 : 0.0) - chance;
+    r.excess += excess;
+    excess2 += excess * excess;
   }
   r.precision /= r.runs;
   r.chance /= r.runs;
-  r.precision_sd = std::sqrt(std::max(0.0, precision2 / r.runs - r.precision * r.precision));
-  r.chance_sd = std::sqrt(std::max(0.0, chance2 / r.runs - r.chance * r.chance));
+  r.excess /= r.runs;
+  r.excess_sd = std::sqrt(std::max(0.0, (excess2 - r.runs * r.excess * r.excess) / (r.runs - 1)));
   return r;
 }
 
-double standard_error(double p, int n) { return std::sqrt(p * (1 - p) / n); }
+double hit_rate(const Measured& r) { return static_cast<double>(r.hits) / r.runs; }
 
-void report_and_pin(const std::string& preset, const Measured& r, double pinned_hit, double pinned_door,
-                    double pinned_chance, double pinned_precision) {
-  const double hit = static_cast<double>(r.hits) / r.runs;
-  const double door = static_cast<double>(r.door_hits) / r.runs;
-  MESSAGE(preset << ": doorway hit (within 1 cell) " << hit << " +- " << standard_error(hit, r.runs)
-                 << ", doorway cell itself " << door << ", chance for as many random non-goal cells " << r.chance
-                 << ", mean precision (tol 1) " << r.precision << ", pooled precision "
-                 << static_cast<double>(r.correct) / static_cast<double>(r.detected) << ", mean subgoals "
-                 << static_cast<double>(r.detected) / r.runs << " (goal detected in " << r.goal_detected
-                 << " runs, none in " << r.empty << ")");
+void report(const std::string& label, const Measured& r) {
+  MESSAGE(std::setprecision(17) << label << ": doorway hit (within 1 cell) " << r.hits << " of " << r.runs
+                                << ", doorway cell itself " << r.door_hits
+                                << ", chance for as many random non-goal cells " << r.chance
+                                << ", mean precision (tol 1) " << r.precision << ", detected " << r.detected
+                                << " (correct " << r.correct << ", not the goal " << r.non_goal_detected
+                                << "), goal detected in " << r.goal_detected << " runs, none in " << r.empty
+                                << "; hit - chance per run " << r.excess << " (sd " << r.excess_sd << ")");
+}
+
+/// The exact outcome of the 1000 fixed-seed runs of one preset. The runs are deterministic (same
+/// seed, same bits), so the counts are pinned exactly and the two means (sums of per-run doubles in
+/// run order) to 1e-12, room for nothing but rounding.
+struct Pinned {
+  int hits = 0;
+  int door_hits = 0;
+  long long detected = 0, correct = 0, non_goal_detected = 0;
+  int goal_detected = 0;
+  int empty = 0;
+  double chance = 0.0;
+  double precision = 0.0;
+};
+
+void check_pinned(const std::string& preset, const Measured& r, const Pinned& p) {
   CAPTURE(preset);
-  CAPTURE(hit);
-  CAPTURE(door);
-  CAPTURE(r.chance);
-  CAPTURE(r.precision);
-  // Pinned at the library's own measurement (seeds 1..1000), within 3 standard errors.
-  CHECK(std::fabs(hit - pinned_hit) <= 3 * standard_error(pinned_hit, r.runs));
-  CHECK(std::fabs(door - pinned_door) <= 3 * standard_error(std::max(pinned_door, 0.01), r.runs));
-  // The chance rate and the precision are means of per-run values: 3 standard errors of the mean.
-  const double root_n = std::sqrt(static_cast<double>(r.runs));
-  CHECK(std::fabs(r.chance - pinned_chance) <= 3 * r.chance_sd / root_n);
-  CHECK(std::fabs(r.precision - pinned_precision) <= 3 * r.precision_sd / root_n);
+  REQUIRE(r.runs == 1000);
+  CHECK(r.hits == p.hits);
+  CHECK(r.door_hits == p.door_hits);
+  CHECK(r.detected == p.detected);
+  CHECK(r.correct == p.correct);
+  CHECK(r.non_goal_detected == p.non_goal_detected);
+  CHECK(r.goal_detected == p.goal_detected);
+  CHECK(r.empty == p.empty);
+  CHECK(r.chance == doctest::Approx(p.chance).epsilon(1e-12));
+  CHECK(r.precision == doctest::Approx(p.precision).epsilon(1e-12));
 }
 
 }  // namespace
@@ -134,21 +151,48 @@ TEST_SUITE("slow") {
   TEST_CASE("behaviour: doorway hit rate on two-rooms after 50 episodes over 1000 seeds under both presets") {
     const int seeds = 1000;
     const auto t0 = std::chrono::steady_clock::now();
-    const Measured literal = measure("paper-literal", seeds);
-    const Measured constant = measure("default", seeds);
+    const Measured literal = measure("paper-literal", 1, seeds);
+    const Measured constant = measure("default", 1, seeds);
+    // Fresh seeds for the statistical claims: none of them is pinned or was looked at before.
+    const Measured fresh_literal = measure("paper-literal", 1001, seeds);
+    const Measured fresh_constant = measure("default", 1001, seeds);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    MESSAGE("2 x " << seeds << " runs x 50 episodes in " << seconds << " s");
-    // Measured with the library (seeds 1..1000, Release, one run each), December 2026:
-    //   paper-literal: hit 0.380, doorway cell 0.037, chance 0.342, mean precision (tol 1) 0.068
-    //   default:       hit 0.745, doorway cell 0.035, chance 0.380, mean precision (tol 1) 0.132
-    // (the golden run's independent implementation: 38% vs chance 34%, 74.5% vs chance 38%, doorway
-    // cell < 4%, precision about 0.13.)
-    report_and_pin("paper-literal", literal, 0.380, 0.037, 0.3419, 0.0684);
-    report_and_pin("default", constant, 0.745, 0.035, 0.3804, 0.1315);
-    // Under the default preset the detector beats chance by far more than the noise; under
-    // paper-literal (epsilon decays to ~1e-7 by episode 50, so the agent stops exploring) it does
-    // not clearly beat chance: 0.380 vs 0.342 is about 2.5 standard errors.
-    const double default_hit = static_cast<double>(constant.hits) / constant.runs;
-    CHECK(default_hit > constant.chance + 10 * standard_error(default_hit, constant.runs));
+    MESSAGE("4 x " << seeds << " runs x 50 episodes in " << seconds << " s");
+    report("paper-literal, seeds 1..1000", literal);
+    report("default, seeds 1..1000", constant);
+    report("paper-literal, seeds 1001..2000", fresh_literal);
+    report("default, seeds 1001..2000", fresh_constant);
+    // Measured with the library (seeds 1..1000, Release, one run each), December 2026; the
+    // golden run's independent implementation gave 38% vs chance 34% and 74.5% vs chance 38%, the
+    // doorway cell under 4%, precision about 0.13. No run detects the goal or nothing.
+    //   paper-literal: hit 380, doorway cell 37, chance 0.3419, mean precision (tol 1) 0.0684
+    //   default:       hit 745, doorway cell 35, chance 0.3804, mean precision (tol 1) 0.1315
+    check_pinned("paper-literal", literal,
+                 Pinned{380, 37, 5703, 415, 5703, 0, 0, 0.34191287414944815, 0.068362337662337791});
+    check_pinned("default", constant, Pinned{745, 35, 6474, 854, 6474, 0, 0, 0.38039913299783101, 0.13150277777777822});
+
+    // Fresh seeds 1001..2000 (measured: paper-literal hit 0.426, chance 0.339; default hit 0.721,
+    // chance 0.372). First, the pinned rates are not an accident of seeds 1..1000: the fresh rate
+    // lies within 3 standard errors of the difference of two independent proportions (measured
+    // z = 2.1 for paper-literal, 1.2 for default).
+    for (const auto& [pinned, fresh] : {std::pair{&literal, &fresh_literal}, std::pair{&constant, &fresh_constant}}) {
+      const double p = (pinned->hits + fresh->hits) / static_cast<double>(pinned->runs + fresh->runs);
+      const double se = std::sqrt(p * (1 - p) * (1.0 / pinned->runs + 1.0 / fresh->runs));
+      CAPTURE(hit_rate(*pinned));
+      CAPTURE(hit_rate(*fresh));
+      CHECK(std::fabs(hit_rate(*fresh) - hit_rate(*pinned)) <= 3 * se);
+    }
+    // Second, under the default preset the detector beats chance by far more than the noise: per
+    // run the hit (0 or 1) minus that run's chance rate, whose mean is more than 10 standard errors
+    // above 0 (measured 0.349, standard error 0.0138: 25 standard errors). Under paper-literal
+    // (epsilon decays to ~1e-7 by episode 50, so the agent stops exploring) the excess is much
+    // smaller and depends on the seeds: 0.038 on seeds 1..1000 (2.6 standard errors), 0.087 on
+    // seeds 1001..2000 (5.8); not asserted.
+    const double excess_se = fresh_constant.excess_sd / std::sqrt(static_cast<double>(fresh_constant.runs));
+    MESSAGE("default, fresh seeds: hit - chance "
+            << fresh_constant.excess << " +- " << excess_se << " (standard error); paper-literal "
+            << fresh_literal.excess << " +- "
+            << fresh_literal.excess_sd / std::sqrt(static_cast<double>(fresh_literal.runs)));
+    CHECK(fresh_constant.excess > 10 * excess_se);
   }
 }

@@ -1,8 +1,8 @@
 // The opt-in fast kernel (free_energy_fast.hpp, kernel=fast): its vector ln/exp against the C
 // library, its evaluations against the exact kernel's on random statistics and on every
 // evaluation of fixed-seed runs (the stated bound of docs/performance.md), its selection and
-// fallback. Where the CPU has no AVX2/FMA only the fallback is tested (the rest is skipped with a
-// message).
+// fallback. Where the fast kernel cannot run, the cases that need it are reported as skipped by
+// CTest (test::fast_kernel_or_skip); the fallback is tested everywhere.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -40,11 +40,8 @@ double ulps(double value, double exact) {
 
 std::vector<ActionStats> random_stats(Rng& rng) { return test::random_action_stats(rng, 4); }
 
-#define SKIP_WITHOUT_FAST_KERNEL()                                                      \
-  if (!fast_kernel_available()) {                                                       \
-    MESSAGE("this CPU has no AVX2/FMA (or the build no fast kernel): nothing to test"); \
-    return;                                                                             \
-  }
+#define SKIP_WITHOUT_FAST_KERNEL() \
+  if (!test::fast_kernel_or_skip()) return
 
 }  // namespace
 

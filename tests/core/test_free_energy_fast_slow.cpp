@@ -1,15 +1,18 @@
-// The fast kernel checked statistically (docs/performance.md, "The fast kernel"): over seeds
-// 1..1000 on two-rooms and four-rooms (slip 0.33, 50 episodes, the default schedule), an exact and
-// a fast free-energy source watch the same experience (epsilon-greedy acting, so the kernels cannot
-// change what the agent does); their doorway hit rates and subgoal counts must agree within the
-// exact kernel's 95% intervals. Nothing is pinned to a measured value.
+// The fast kernel against the exact one over many runs (docs/performance.md, "The fast kernel"):
+// over seeds 1..1000 on two-rooms and four-rooms (slip 0.33, 50 episodes, the default schedule),
+// an exact and a fast free-energy source watch the same experience (epsilon-greedy acting, so the
+// kernels cannot change what the agent does). The runs are paired, so the comparison is per run:
+// the final subgoals must be identical in every run (measured: 1000 of 1000 on both maps), which
+// also makes the doorway hit rates and subgoal counts equal. Where the fast kernel cannot run, CTest
+// reports the test as skipped (test::fast_kernel_or_skip).
 #include <doctest/doctest.h>
 
-#include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
+#include "core_test_helpers.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/experiment.hpp"
 #include "subgoal/free_energy.hpp"
@@ -21,9 +24,8 @@ using namespace subgoal;
 namespace {
 
 struct Tally {
-  int hits = 0;            // a subgoal within Chebyshev distance 1 of a doorway
-  double subgoals = 0.0;   // sum of the final subgoal counts
-  double subgoals2 = 0.0;  // sum of their squares
+  int hits = 0;           // a subgoal within Chebyshev distance 1 of a doorway
+  double subgoals = 0.0;  // sum of the final subgoal counts
   double model_changes = 0.0;
 };
 
@@ -34,7 +36,6 @@ void add(Tally& t, const SubgoalList& final_subgoals, const GridMap& map, const 
   t.hits += hits_any_doorway(cells, truth, 1);
   const auto count = static_cast<double>(final_subgoals.size());
   t.subgoals += count;
-  t.subgoals2 += count * count;
   for (double mc : source.model_changes()) t.model_changes += mc;
 }
 
@@ -66,27 +67,22 @@ void compare_kernels(const std::string& room, int seeds) {
     identical += exact_final == fast_final;
   }
   const double n = seeds;
-  const double hit_exact = exact.hits / n, hit_fast = fast.hits / n;
-  const double hit_half_width = 1.96 * std::sqrt(hit_exact * (1 - hit_exact) / n);
-  const double mean_exact = exact.subgoals / n, mean_fast = fast.subgoals / n;
-  const double sd_exact = std::sqrt(std::max(0.0, exact.subgoals2 / n - mean_exact * mean_exact));
-  const double count_half_width = 1.96 * sd_exact / std::sqrt(n);
-  MESSAGE(room << ", " << seeds << " seeds: doorway hit exact " << hit_exact << " fast " << hit_fast << " (95% +- "
-               << hit_half_width << "); mean subgoals exact " << mean_exact << " fast " << mean_fast << " (95% +- "
-               << count_half_width << "); model changes exact " << exact.model_changes << " fast " << fast.model_changes
+  MESSAGE(room << ", " << seeds << " seeds: doorway hit exact " << exact.hits / n << " fast " << fast.hits / n
+               << "; mean subgoals exact " << exact.subgoals / n << " fast " << fast.subgoals / n
+               << "; model changes exact " << exact.model_changes << " fast " << fast.model_changes
                << "; identical final subgoals in " << identical << " runs");
-  CHECK(std::fabs(hit_fast - hit_exact) <= hit_half_width);
-  CHECK(std::fabs(mean_fast - mean_exact) <= count_half_width);
+  // Paired: the same run seen by both kernels ends with the same subgoals, in every run; so the
+  // doorway hits and the subgoal counts (the test's name) are equal, not merely close.
+  CHECK(identical == seeds);
+  CHECK(fast.hits == exact.hits);
+  CHECK(fast.subgoals == exact.subgoals);
 }
 
 }  // namespace
 
 TEST_SUITE("slow") {
   TEST_CASE("fast kernel: doorway hit rate and subgoal counts over 1000 seeds agree with the exact kernel") {
-    if (!fast_kernel_available()) {
-      MESSAGE("this CPU has no AVX2/FMA (or the build no fast kernel): nothing to compare");
-      return;
-    }
+    if (!test::fast_kernel_or_skip()) return;  // reported as skipped by CTest, not a pass
     compare_kernels("two-rooms", 1000);
     compare_kernels("four-rooms", 1000);
   }

@@ -32,6 +32,50 @@ def test_build_options_and_arrays(four_rooms):
     assert 4 in set(options.available(s).tolist())
 
 
+def _reference_option_learning(options, log, num_states, num_actions, discount=0.95, learning_rate=0.1, passes=10):
+    """learn_option_policies written out (options/option_policy.hpp): per subgoal option, from every
+    logged transition whose state is in its initiation set, Q(s,a) += lr (target - Q(s,a)) with
+    target 1 on reaching the subgoal, gamma max Q(s') inside the set (not terminated), else 0; 10
+    passes over the log. The policy row at s is greedy in Q(s,.) (ties split), leaving out the
+    actions whose outcomes at s mostly stayed when another mostly moved and has a positive value.
+    Returns the Q tables (option, state, action) and, per option, the expected policy rows of the
+    states learned from."""
+    first = num_actions
+    subgoals = [options[k].subgoal for k in range(first, len(options))]
+    masks = [options[k].initiation_mask for k in range(first, len(options))]
+    q = np.zeros((len(subgoals), num_states, num_actions))
+    stayed = np.zeros((num_states, num_actions), dtype=int)
+    moved = np.zeros((num_states, num_actions), dtype=int)
+    rows = zip(log["state"].tolist(), log["action"].tolist(), log["next_state"].tolist(), log["terminated"].tolist())
+    transitions = list(rows)
+    learned = [set() for _ in subgoals]
+    for _ in range(passes):
+        for s, a, s2, terminated in transitions:
+            (stayed if s2 == s else moved)[s, a] += 1
+            for i, g in enumerate(subgoals):
+                if not masks[i][s]:
+                    continue
+                if s2 == g:
+                    target = 1.0
+                elif not terminated and masks[i][s2]:
+                    target = discount * q[i, s2].max()
+                else:
+                    target = 0.0
+                q[i, s, a] += learning_rate * (target - q[i, s, a])
+                learned[i].add(s)
+    policy = []
+    for i in range(len(subgoals)):
+        expected = {}
+        for s in learned[i]:
+            row = q[i, s]
+            progress = bool(np.any((moved[s] > stayed[s]) & (row > 0.0)))
+            candidates = np.where((stayed[s] >= moved[s]) & (stayed[s] > 0), -1.0, row) if progress else row
+            greedy = candidates >= candidates.max()
+            expected[s] = greedy / greedy.sum()
+        policy.append(expected)
+    return q, policy
+
+
 def test_nearest_construction_and_learned_policies():
     log = subgoal.record_sarsa_experience("four-rooms", slip=0.0, episodes=10, seed=1)
     graph = subgoal.TransitionGraph(104)
@@ -44,6 +88,14 @@ def test_nearest_construction_and_learned_policies():
     values = subgoal.learn_option_policies(options, log["state"], log["action"], log["reward"], log["next_state"],
                                            log["terminated"], log["truncated"])
     assert isinstance(values, subgoal.OptionPolicyValues)
+    # The values and the greedy policies against the same pseudo-reward Q-learning written out here.
+    q, policy = _reference_option_learning(options, log, env.num_states, 4)
+    assert q.any()
+    for i, k in enumerate(range(4, len(options))):
+        got = np.array([[values.q(k, s, a) for a in range(4)] for s in range(env.num_states)])
+        assert np.allclose(got, q[i], rtol=0.0, atol=1e-12)
+        for s, expected in policy[i].items():
+            assert np.allclose(options[k].policy_table[s], expected, rtol=0.0, atol=1e-12)
     with pytest.raises(ValueError, match="initiation"):
         subgoal.build_options([1], graph, 0, 4, initiation="everywhere")
 

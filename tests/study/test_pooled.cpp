@@ -66,6 +66,21 @@ TEST_CASE("pooled sweep over generated maps: oracle at the ceiling, random near 
   CHECK(rows[0].chance_f1[1].mean < 0.6);
   CHECK(rows[1].detected.mean == doctest::Approx(5.0));
   CHECK(rows[1].chance_f1[1].mean > 0.05);
+  // Random sits at chance: the count-matched chance level (random detects 5 uniformly random cells,
+  // chance is 5 uniformly random non-goal free cells) lies inside random's own 95% interval over
+  // the maps, for F1, precision and recall at both tolerances. (Chance, from 64 draws per map, is
+  // the precise one; random's interval carries its sampling noise, 2 runs of 5 cells per map.)
+  // Measured: F1@1 0.205 [0.040, 0.369] vs chance 0.243, F1@0 0.024 [-0.037, 0.085] vs chance 0.054.
+  for (int tol = 0; tol < 2; ++tol) {
+    CAPTURE(tol);
+    const PooledRow& random = rows[1];
+    CHECK(random.f1[tol].lo <= random.chance_f1[tol].mean);
+    CHECK(random.chance_f1[tol].mean <= random.f1[tol].hi);
+    CHECK(random.precision[tol].lo <= random.chance_precision[tol].mean);
+    CHECK(random.chance_precision[tol].mean <= random.precision[tol].hi);
+    CHECK(random.recall[tol].lo <= random.chance_recall[tol].mean);
+    CHECK(random.chance_recall[tol].mean <= random.recall[tol].hi);
+  }
   for (std::size_t k = 0; k < rows.size(); ++k) {
     CHECK(rows[k].f1[1].mean == rows2[k].f1[1].mean);
     CHECK(rows[k].chance_f1[0].mean == rows2[k].chance_f1[0].mean);
