@@ -30,6 +30,7 @@ struct DetectOptions {
   std::string transitions;
   double slip = 0.33;
   std::string states = "npy";
+  bool allow_impossible_moves = false;
   RunOptions run;
   std::vector<std::string> argv;
 };
@@ -40,6 +41,26 @@ std::vector<std::string> source_names() {
   return names;
 }
 
+/// Every logged move must be one the map allows (a move through a wall or between non-neighbours
+/// means the log and the map disagree): refused at the first one, or with --allow-impossible-moves
+/// counted in a note and replayed as logged.
+void check_logged_moves(const LoggedExperience& log, std::shared_ptr<const GridMap> map, const DetectOptions& o,
+                        std::ostream& err) {
+  const std::vector<std::size_t> rows = impossible_moves(log.columns(), GridWorld(map));
+  if (rows.empty()) return;
+  const std::size_t first = rows.front();
+  const std::string what = fmt::format(
+      "{} of {} logged moves are impossible on '{}' (through a wall or between non-neighbours), the first from "
+      "state {} to {}",
+      rows.size(), log.size(), map->name(), log.state[first], log.next_state[first]);
+  if (!o.allow_impossible_moves)
+    throw ParseError(log.source_name, first < log.lines.size() ? log.lines[first] : 0, 0,
+                     what +
+                         "; check that the log belongs to this map, or replay it anyway with "
+                         "--allow-impossible-moves");
+  err << "note: " << escape_for_message(log.source_name) << ": " << what << "; replayed as logged\n";
+}
+
 int run_detect(const DetectOptions& o, Streams& io) {
   auto map = resolve_map(o.env, o.map);
   const auto sources = expand_list("source", o.source, source_names());
@@ -48,6 +69,8 @@ int run_detect(const DetectOptions& o, Streams& io) {
   if (o.states != "npy" && o.states != "json")
     throw ConfigError("states", fmt::format("'{}' is not allowed (allowed: npy, json)", escape_for_message(o.states)));
   const bool states_in_json = o.states == "json";
+  if (o.allow_impossible_moves && o.transitions.empty())
+    throw ConfigError("allow-impossible-moves", "applies to a replayed log only: give --transitions FILE");
   // A replayed log's length, not episodes x cap, bounds what it shows the sources.
   check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed,
                          o.transitions.empty() ? &config.run : nullptr);
@@ -77,6 +100,7 @@ int run_detect(const DetectOptions& o, Streams& io) {
     if (config.runs != 1) throw ConfigError("runs", "--transitions replays one log: --runs must be 1");
     const LoggedExperience log = load_transitions_csv(o.transitions);
     validate_transitions_file(log, map->num_states(), map->num_actions());
+    check_logged_moves(log, map, o, io.err);
     config.run.episodes = std::max(1, count_episodes(log.columns()));
     result = replay_detection(config, all_sources(), log.columns());
   } else {
@@ -235,6 +259,9 @@ Command make_detect_command() {
         sub.add_option("--transitions", o->transitions,
                        "CSV transition log to replay instead of running the built-in agent "
                        "(format: docs/transitions-format.md); --env/--map give its geometry and ground truth");
+        sub.add_flag("--allow-impossible-moves", o->allow_impossible_moves,
+                     "with --transitions: replay a log whose moves the map does not allow (counted in a note) "
+                     "instead of refusing it");
         sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
         sub.add_option("--states", o->states,
                        "per-state arrays (scores, diagnostics, coordinates): npy (sidecar files) or json (inline)")

@@ -14,6 +14,7 @@
 
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
+#include "subgoal/parse_number.hpp"
 
 namespace subgoal::cli {
 
@@ -191,24 +192,40 @@ void require_unique_reals(const std::string& parameter, const std::vector<double
 }
 
 void add_strict_value_checks(CLI::App& app) {
+  // Every number on the command line is read by the one whole-text decimal rule of the library's
+  // readers (parse_whole_number, as --slips, --param and map files): no octal (010), hex (0x10,
+  // 0x1p-2), '+' or surrounding spaces, nothing out of the type's range. Integers are handed on to
+  // CLI11 in canonical decimal, since its own conversion reads a leading 0 as octal.
   const CLI::Validator non_empty(
       [](std::string& value) { return value.empty() ? std::string("an empty value is not allowed") : std::string(); },
       "", "NONEMPTY");
   const CLI::Validator finite(
       [](std::string& value) {
-        errno = 0;
-        char* end = nullptr;
-        const double v = std::strtod(value.c_str(), &end);
-        if (value.empty() || end != value.c_str() + value.size() || errno == ERANGE)
-          return fmt::format("'{}' is not a number", escape_for_message(value));
-        if (!std::isfinite(v)) return fmt::format("'{}' is not a finite number", escape_for_message(value));
+        const auto v = parse_whole_number<double>(value);
+        if (!v)
+          return fmt::format("'{}' is not a number (decimal digits, within a double's range)",
+                             escape_for_message(value));
+        if (!std::isfinite(*v)) return fmt::format("'{}' is not a finite number", escape_for_message(value));
         return std::string();
       },
       "", "FINITE");
+  const CLI::Validator decimal_integer(
+      [](std::string& value) {
+        const auto v = parse_whole_number<long long>(value);
+        if (!v)
+          return fmt::format("'{}' is not an integer (decimal digits, within [-2^63, 2^63 - 1])",
+                             escape_for_message(value));
+        value = std::to_string(*v);
+        return std::string();
+      },
+      "", "INTEGER");
   const CLI::Validator non_negative_integer(
       [](std::string& value) {
-        if (value.empty() || value.find_first_not_of("0123456789") != std::string::npos)
-          return fmt::format("'{}' is not a non-negative integer", escape_for_message(value));
+        const auto v = parse_whole_number<unsigned long long>(value);
+        if (!v || value.front() == '-')
+          return fmt::format("'{}' is not a non-negative integer (decimal digits, at most 2^64 - 1)",
+                             escape_for_message(value));
+        value = std::to_string(*v);
         return std::string();
       },
       "", "NONNEGATIVE");
@@ -218,7 +235,9 @@ void add_strict_value_checks(CLI::App& app) {
     if (type == "FLOAT")
       option->check(finite);
     else if (type == "UINT")
-      option->check(non_negative_integer);
+      option->transform(non_negative_integer);
+    else if (type == "INT")
+      option->transform(decimal_integer);
     else
       option->check(non_empty);
   }

@@ -2,6 +2,7 @@
 // scores bit for bit; bad files exit 2 naming the line and column.
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <string>
@@ -67,8 +68,19 @@ TEST_CASE("cli: detect --transitions with a bad file exits 2 naming the line and
   check(header + "0,0,0,-1,1,0,0\n0,2,0,-1,0,0,0\n", "3:3: state: 2 is not where row 0 of the same episode ended (1)");
   check(header + "0,0,0,abc,1,0,0\n", "2:7: reward: 'abc' is not a finite number");
   check("episode,state\n", "1:0: the header lacks the required column 'action'");
-  const CliResult missing = run_cli({"detect", "--env", "two-rooms", "--transitions", (dir / "none.csv").string()});
-  CHECK(missing.code != 0);
+  // Files that are no log at all: exit 2 naming the file, before any work (issue 24).
+  check(header, " the log holds no transition (no row after the header)");
+  check("", "1:0: no header line (the file is empty)");
+  const auto refused = [&](const std::string& path, const std::string& message) {
+    const CliResult r = run_cli({"detect", "--env", "two-rooms", "--transitions", path});
+    CHECK(r.code == 2);
+    CHECK(r.err == "error: " + path + ": " + message + "\n");
+  };
+  refused((dir / "none.csv").string(), "cannot read the transition log: No such file or directory");
+  refused(dir.string(), "is a folder, not a transition log");
+  refused("/dev/zero", "a NUL byte at offset 0: not a text file");  // once read until memory ran out
+  write_file_atomically((dir / "nul.csv").string(), header + std::string("0,0,0,-1,1,0,0\n\0", 16 + 1));
+  refused((dir / "nul.csv").string(), fmt::format("a NUL byte at offset {}: not a text file", header.size() + 15));
   const CliResult runs =
       run_cli({"detect", "--env", "two-rooms", "--runs", "2", "--transitions", (dir / "bad.csv").string()});
   CHECK(runs.code == 2);
@@ -93,7 +105,9 @@ TEST_CASE("cli: detect --transitions refuses, before the replay, a log whose gra
   refused.push_back(log_of(125'001));
   accepted.push_back(log_of(125'000));
   // No solve within the log (the accepted graph would take seconds): only the refusal is tested.
-  accepted.insert(accepted.end(), {"--param", "eigenoptions.recompute-every=1000000", "--format", "csv"});
+  // (Its moves 2i -> 2i + 1 wrap across rows of the map: allowed, with a note.)
+  accepted.insert(accepted.end(),
+                  {"--param", "eigenoptions.recompute-every=1000000", "--format", "csv", "--allow-impossible-moves"});
   const CliResult r = run_cli(refused);
   CHECK(r.code == 2);
   CHECK(r.err ==
@@ -105,6 +119,52 @@ TEST_CASE("cli: detect --transitions refuses, before the replay, a log whose gra
   CAPTURE(a.err);
   CHECK(a.code == 0);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("cli: detect --transitions refuses a move the map does not allow - or replays it with a note when allowed") {
+  const auto dir = fresh_dir("detect-transitions-moves");
+  std::filesystem::create_directories(dir);
+  // two-rooms-v1: the start (state 0) moves right to state 1; state 0 -> state 5 is not one move.
+  const std::string header = "episode,state,action,reward,next_state,terminated,truncated\n";
+  const std::string path = (dir / "moves.csv").string();
+  write_file_atomically(path, header + "0,0,3,-1,1,0,0\n0,1,3,-1,1,0,0\n0,1,2,-1,0,0,0\n0,0,3,-1,5,0,1\n");
+  const std::vector<std::string> args = {"detect", "--env", "two-rooms", "--transitions", path, "--no-progress"};
+  const CliResult r = run_cli(args);
+  CHECK(r.code == 2);
+  CHECK(r.err == "error: " + path +
+                     ":5:0: 1 of 4 logged moves are impossible on 'two-rooms-v1' (through a wall or between "
+                     "non-neighbours), the first from state 0 to 5; check that the log belongs to this map, or replay "
+                     "it anyway with --allow-impossible-moves\n");
+  auto allowed = args;
+  allowed.push_back("--allow-impossible-moves");
+  const CliResult a = run_cli(allowed);
+  CHECK(a.code == 0);
+  CHECK(a.err.find("note: " + path + ": 1 of 4 logged moves are impossible") != std::string::npos);
+  const CliResult without =
+      run_cli({"detect", "--env", "two-rooms", "--episodes", "2", "--allow-impossible-moves", "--no-progress"});
+  CHECK(without.code == 2);
+  CHECK(without.err == "error: allow-impossible-moves: applies to a replayed log only: give --transitions FILE\n");
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("impossible_moves: the rows whose next state no action reaches") {
+  const auto map = std::make_shared<const GridMap>(load_benchmark_room("two-rooms"));
+  const GridWorld env(map);
+  LoggedExperience log;
+  // A move, a bump into the wall (stays), a jump of two cells, a move back.
+  for (const auto& [s, a, next] :
+       std::vector<std::array<std::int64_t, 3>>{{0, 3, 1}, {0, 0, 0}, {0, 3, 2}, {1, 2, 0}}) {
+    log.episode.push_back(0);
+    log.state.push_back(s);
+    log.action.push_back(a);
+    log.next_state.push_back(next);
+    log.reward.push_back(-1);
+    log.terminated.push_back(0);
+    log.truncated.push_back(0);
+  }
+  CHECK(impossible_moves(log.columns(), env) == std::vector<std::size_t>{2});
+  CHECK(env.deterministic_step(0, 3).next_state == 1);  // the hand-computed layout above
+  CHECK(env.deterministic_step(0, 0).next_state == 0);
 }
 
 TEST_CASE("count_observed_states counts the distinct states of both state columns") {

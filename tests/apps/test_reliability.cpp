@@ -121,6 +121,28 @@ TEST_CASE("reliability: >= 60 bad inputs exit 2 with a clear one-line message an
       // detect
       {with(detect, {"--seed", "-1"}), "non-negative integer"},
       {with(detect, {"--seed", "abc"}), "non-negative integer"},
+      // Numbers are read as written: decimal digits only (issue 24), as --slips and map files.
+      {with(detect, {"--episodes", "0x10"}), "'0x10' is not an integer (decimal digits"},
+      {with(detect, {"--episodes", " 5"}), "' 5' is not an integer"},
+      {with(detect, {"--episodes", "+5"}), "'+5' is not an integer"},
+      {with(detect, {"--episodes", "99999999999999999999"}), "is not an integer"},
+      {with(detect, {"--seed", "0x10"}), "'0x10' is not a non-negative integer (decimal digits"},
+      {with(detect, {"--seed", "18446744073709551616"}), "at most 2^64 - 1"},
+      {with(detect, {"--seed", " 1"}), "' 1' is not a non-negative integer"},
+      {with(detect, {"--slip", "0x1p-2"}), "'0x1p-2' is not a number (decimal digits"},
+      {with(detect, {"--slip", " 0.3"}), "' 0.3' is not a number"},
+      {with(detect, {"--slip", "1e400"}), "'1e400' is not a number"},
+      {with(detect, {"--seed", "18446744073709551615", "--runs", "2"}),
+       "seed: 18446744073709551615 with 2 runs would pass 2^64 - 1 (run r uses seed + r); the largest seed for 2 runs "
+       "is "
+       "18446744073709551614"},
+      {{"compare", "--envs", "two-rooms", "--sources", "free-energy", "--episodes", "2", "--seed",
+        "18446744073709551610", "--runs", "7"},
+       "would pass 2^64 - 1"},
+      {{"train", "--envs", "two-rooms", "--episodes", "2", "--detection-episodes", "2", "--window", "1", "--seed",
+        "18446744073709551615", "--runs", "2"},
+       "would pass 2^64 - 1"},
+      {with(continuous, {"--seed", "18446744073709551615", "--runs", "2"}), "would pass 2^64 - 1"},
       {with(detect, {"--epsilon", "nan"}), "finite"},
       {with(detect, {"--epsilon-decay", "nan"}), "finite"},
       {with(detect, {"--learning-rate", "NaN"}), "finite"},

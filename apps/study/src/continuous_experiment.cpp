@@ -136,6 +136,7 @@ void ContinuousExperimentConfig::validate() const {
   require_in_range("episodes", episodes, 1, 100000);
   require_in_range("max_steps", max_steps, 1, 1e6);
   require_in_range("runs", runs, 1, 10000);
+  require_run_seeds(seed, runs);
   require_in_range("min_visits", min_visits, 1, 1000000);
   study::validate_threads(threads);
   if (checkpoints.empty()) throw ConfigError("checkpoints", "at least one checkpoint episode is required");

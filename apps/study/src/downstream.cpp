@@ -58,6 +58,7 @@ double DownstreamConfig::initial_q() const {
 }
 
 void DownstreamConfig::validate() const {
+  require_run_seeds(seed, runs);
   for (const std::string& name : sources) {
     if (name == primitives_label || name == oracle_label)
       throw ConfigError("source", fmt::format("'{}' is a reserved configuration label, not a source", name));

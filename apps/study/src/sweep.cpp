@@ -16,6 +16,7 @@ void SweepConfig::validate() const {
   if (slips.empty()) throw ConfigError("slips", "at least one slip level is required");
   for (double p : slips) require_in_range("slip", p, 0.0, 1.0);
   if (runs < 1 || runs > 1'000'000) throw ConfigError("runs", fmt::format("{} is outside [1, 1000000]", runs));
+  require_run_seeds(seed, runs);
   study::validate_threads(threads);
   run.validate();
   for (int c : checkpoints)

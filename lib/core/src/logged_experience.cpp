@@ -1,7 +1,12 @@
 #include "subgoal/logged_experience.hpp"
 
 #include <array>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <new>
 #include <optional>
 
 #include <fmt/format.h>
@@ -395,10 +400,12 @@ LoggedExperience parse_transitions_csv(std::string_view text, const std::string&
 }
 
 void validate_transitions_file(const LoggedExperience& log, int num_states, int num_actions) {
+  if (log.size() == 0) throw ParseError(log.source_name, 0, 0, "the log holds no transition (no row after the header)");
   try {
     validate_experience(log.columns(), num_states, num_actions);
   } catch (const ExperienceError& e) {
-    if (log.lines.size() != log.size() || e.row() >= log.size()) throw;
+    if (log.lines.size() != log.size()) throw;
+    if (e.row() >= log.size()) throw ParseError(log.source_name, 0, 0, e.what());  // e.g. no transition at all
     std::size_t k = 0;
     while (k < csv_columns.size() && csv_columns[k] != e.column()) ++k;
     const int column = k < csv_columns.size() ? log.field_columns[e.row() * csv_columns.size() + k] : 0;
@@ -408,7 +415,43 @@ void validate_transitions_file(const LoggedExperience& log, int num_states, int 
   }
 }
 
-LoggedExperience load_transitions_csv(const std::string& path) { return parse_transitions_csv(read_file(path), path); }
+LoggedExperience load_transitions_csv(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ParseError(path, 0, 0, "is a folder, not a transition log");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ParseError(path, 0, 0, fmt::format("cannot read the transition log: {}", std::strerror(errno)));
+  std::string text;
+  try {
+    // Block by block, so that a stream that is not text (a NUL byte: /dev/zero) is refused at once.
+    std::array<char, 1 << 16> block;
+    while (in) {
+      in.read(block.data(), static_cast<std::streamsize>(block.size()));
+      const auto n = static_cast<std::size_t>(in.gcount());
+      const auto* nul = static_cast<const char*>(std::memchr(block.data(), '\0', n));
+      if (nul != nullptr)
+        throw ParseError(path, 0, 0,
+                         fmt::format("a NUL byte at offset {}: not a text file", text.size() + (nul - block.data())));
+      text.append(block.data(), n);
+    }
+    if (in.bad()) throw ParseError(path, 0, 0, "cannot read the transition log: read failed");
+    return parse_transitions_csv(text, path);
+  } catch (const std::bad_alloc&) {
+    throw ParseError(path, 0, 0, fmt::format("does not fit in memory ({} bytes read)", text.size()));
+  }
+}
+
+std::vector<std::size_t> impossible_moves(const ExperienceColumns& log, const GridWorld& env) {
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    const auto s = static_cast<StateId>(log.state[i]);
+    const auto next = static_cast<StateId>(log.next_state[i]);
+    bool possible = false;
+    for (ActionId a = 0; a < env.num_actions() && !possible; ++a)
+      possible = env.deterministic_step(s, a).next_state == next;
+    if (!possible) rows.push_back(i);
+  }
+  return rows;
+}
 
 std::string transitions_to_csv(const ExperienceColumns& log) {
   const bool with_next = !log.next_action.empty();

@@ -2,6 +2,7 @@
 /// \file error.hpp
 /// The library's exception hierarchy. Everything thrown on purpose derives from `subgoal::Error`.
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -52,5 +53,8 @@ class ParseError : public Error {
 void require_in_range(const char* parameter, double value, double lo, double hi);
 /// Throws ConfigError unless `value > 0`.
 void require_positive(const char* parameter, double value);
+/// Throws ConfigError("seed", ...) when run r's seed `seed + r` (r < runs) would pass 2^64 - 1 and
+/// wrap around to a seed another run already has.
+void require_run_seeds(std::uint64_t seed, long long runs);
 
 }  // namespace subgoal

@@ -164,6 +164,12 @@ int count_episodes(const ExperienceColumns& log) noexcept;
 /// for `num_states` (validate_experience). O(rows + num_states).
 long long count_observed_states(const ExperienceColumns& log, int num_states);
 
+/// The transitions whose `next_state` no action of `env` can lead to from `state` (through a wall,
+/// between non-neighbours): the row indices, in log order. A slip only ever takes another
+/// action's move, so the possible next states of s are those of deterministic_step(s, a) over
+/// every action a. Precondition: the log is valid for `env` (validate_experience). O(rows x actions).
+std::vector<std::size_t> impossible_moves(const ExperienceColumns& log, const GridWorld& env);
+
 /// Parses a CSV transition log (docs/transitions-format.md): a header naming at least the seven
 /// columns episode,state,action,reward,next_state,terminated,truncated (any order; optional
 /// next_action; other columns rejected), then one row per transition; flags are 0/1 or
@@ -171,9 +177,11 @@ long long count_observed_states(const ExperienceColumns& log, int num_states);
 /// Structural checks (ranges, episodes) are `validate_experience`'s.
 LoggedExperience parse_transitions_csv(std::string_view text, const std::string& source_name);
 /// `validate_experience` for a parsed CSV log, reporting a problem as a ParseError at the line and
-/// column of the offending field (an ExperienceError when the log has no line information).
+/// column of the offending field, or of the whole file (line 0) when no line holds it (an empty log).
 void validate_transitions_file(const LoggedExperience& log, int num_states, int num_actions);
-/// Reads and parses a CSV transition log file. Throws Error when unreadable, ParseError when malformed.
+/// Reads and parses a CSV transition log file. Throws ParseError naming the file when it cannot be
+/// read (missing, a folder, not readable), holds a NUL byte (not text: `/dev/zero` is refused at
+/// its first block, not read until memory runs out), does not fit in memory, or is malformed.
 LoggedExperience load_transitions_csv(const std::string& path);
 /// The log as CSV, in the format `parse_transitions_csv` reads (rewards printed round-trip exact).
 std::string transitions_to_csv(const ExperienceColumns& log);
