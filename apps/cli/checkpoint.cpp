@@ -1,7 +1,9 @@
 #include "cli/checkpoint.hpp"
 
+#include <climits>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -26,9 +28,20 @@ std::string unit_file(const std::string& folder, std::size_t index) {
 
 std::vector<std::uint8_t> as_bytes(const std::string& text) { return {text.begin(), text.end()}; }
 
+/// A stored integer: a JSON integer within int's range (get<int>() of a real would be an unchecked
+/// cast); anything else throws, so a damaged unit is recomputed, not misread.
+int stored_int(const nlohmann::json& j) {
+  if (!j.is_number_integer()) throw std::out_of_range("a stored integer is not an integer");
+  const auto v = j.get<long long>();
+  if (j.is_number_unsigned() ? j.get<unsigned long long>() > static_cast<unsigned long long>(INT_MAX)
+                             : (v < INT_MIN || v > INT_MAX))
+    throw std::out_of_range("a stored integer is outside int's range");
+  return static_cast<int>(v);
+}
+
 nlohmann::json interval_to(const Interval& i) { return nlohmann::json::array({i.mean, i.lo, i.hi, i.n}); }
 Interval interval_from(const nlohmann::json& j) {
-  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>(), j.at(3).get<int>()};
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>(), stored_int(j.at(3))};
 }
 
 }  // namespace
@@ -81,6 +94,11 @@ void Checkpoints::save(std::size_t index, const nlohmann::json& value) {
   fault_point(FaultKind::unit);
 }
 
+void Checkpoints::reject(std::size_t) {
+  std::lock_guard lock(mutex_);
+  --loaded_;
+}
+
 std::size_t Checkpoints::loaded() const {
   std::lock_guard lock(mutex_);
   return loaded_;
@@ -122,12 +140,12 @@ nlohmann::json run_result_to_json(const RunResult& run) {
 
 RunResult run_result_from_json(const nlohmann::json& j) {
   RunResult run;
-  run.map_index = j.at("map").get<int>();
-  run.slip_index = j.at("slip").get<int>();
-  run.run = j.at("run").get<int>();
+  run.map_index = stored_int(j.at("map"));
+  run.slip_index = stored_int(j.at("slip"));
+  run.run = stored_int(j.at("run"));
   run.seed = j.at("seed").get<std::uint64_t>();
   for (const auto& e : j.at("episodes"))
-    run.episodes.push_back({e.at(0).get<int>(), e.at(1).get<double>(), e.at(2).get<bool>(), e.at(3).get<bool>()});
+    run.episodes.push_back({stored_int(e.at(0)), e.at(1).get<double>(), e.at(2).get<bool>(), e.at(3).get<bool>()});
   run.epsilons = j.at("epsilons").get<std::vector<double>>();
   for (const auto& source : j.at("history")) {
     std::vector<SourceEpisode> per;
@@ -147,6 +165,14 @@ RunResult run_result_from_json(const nlohmann::json& j) {
     run.diagnostics.push_back(std::move(per));
   }
   return run;
+}
+
+std::optional<RunResult> run_result_from_stored(const nlohmann::json& json) {
+  try {
+    return run_result_from_json(json);
+  } catch (const std::exception&) {
+    return std::nullopt;  // a missing field, a value of another type, an integer out of range
+  }
 }
 
 nlohmann::json downstream_result_to_json(const options::DownstreamResult& r) {
@@ -178,7 +204,7 @@ options::DownstreamResult downstream_result_from_json(const nlohmann::json& j) {
   DownstreamResult r;
   r.map_name = j.at("name").get<std::string>();
   for (const auto& t : j.at("tasks"))
-    r.tasks.push_back({t.at(0).get<std::string>(), Cell{t.at(1).get<int>(), t.at(2).get<int>()}, t.at(3).get<bool>(),
+    r.tasks.push_back({t.at(0).get<std::string>(), Cell{stored_int(t.at(1)), stored_int(t.at(2))}, t.at(3).get<bool>(),
                        t.at(4).get<double>()});
   r.configurations = j.at("configurations").get<std::vector<std::string>>();
   r.detected = j.at("detected").get<std::vector<std::vector<SubgoalList>>>();
@@ -193,7 +219,7 @@ options::DownstreamResult downstream_result_from_json(const nlohmann::json& j) {
     for (const auto& i : c.at("curve")) out.curve.push_back(interval_from(i));
     out.area = interval_from(c.at("area"));
     out.episodes_to_near_optimal = interval_from(c.at("near"));
-    out.runs_near_optimal = c.at("runs_near").get<int>();
+    out.runs_near_optimal = stored_int(c.at("runs_near"));
     out.final_steps = interval_from(c.at("final"));
     r.results.push_back(std::move(out));
   }

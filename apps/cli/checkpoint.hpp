@@ -32,6 +32,8 @@ class Checkpoints {
   void save(std::size_t index, const nlohmann::json& value);
   /// How many units were loaded from an earlier run (reused, not recomputed).
   std::size_t loaded() const;
+  /// A loaded unit that turned out not to fit its index: no longer counted as reused.
+  void reject(std::size_t index);
   /// Removes the folder (after the result set is committed).
   void remove();
 
@@ -49,6 +51,8 @@ std::vector<std::string> argv_without_resume(const std::vector<std::string>& arg
 /// Exact, lossless conversions of the stored units.
 nlohmann::json run_result_to_json(const RunResult& run);
 RunResult run_result_from_json(const nlohmann::json& json);
+/// run_result_from_json, or nothing when the stored value does not have the shape of a run.
+std::optional<RunResult> run_result_from_stored(const nlohmann::json& json);
 nlohmann::json downstream_result_to_json(const options::DownstreamResult& result);
 options::DownstreamResult downstream_result_from_json(const nlohmann::json& json);
 

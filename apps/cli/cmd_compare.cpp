@@ -212,15 +212,20 @@ Leaderboard make_leaderboard(const SweepConfig& config, const std::vector<Metric
 /// Every run of the sweep not stored in `checkpoints`, on this process's threads; each stored as
 /// soon as it completes, so `--resume` after a kill redoes none of them.
 void compute_missing_runs(const SweepConfig& config, std::optional<Checkpoints>& checkpoints,
-                          std::vector<RunResult>& completed, ProgressBar& bar) {
+                          std::vector<RunResult>& completed, ProgressBar& bar, std::ostream& err) {
   const std::size_t total = completed.size();
   std::vector<std::size_t> missing;
   for (std::size_t t = 0; t < total; ++t) {
-    const auto stored = checkpoints ? checkpoints->load(t) : std::nullopt;
-    if (stored)
-      completed[t] = run_result_from_json(*stored);
-    else
-      missing.push_back(t);
+    if (const auto stored = checkpoints ? checkpoints->load(t) : std::nullopt) {
+      // A stored unit is trusted only when it is this task's run (not another's file copied over it).
+      if (auto run = run_result_from_stored(*stored); run && run_result_fits(config, t, *run)) {
+        completed[t] = std::move(*run);
+        continue;
+      }
+      checkpoints->reject(t);
+      err << fmt::format("note: the stored unit {} is not run {} of this sweep; recomputed\n", t, t);
+    }
+    missing.push_back(t);
   }
   study::ProgressReporter reporter(static_cast<long long>(total),
                                    [&](long long done, long long all) { bar.update(done, all); });
@@ -301,7 +306,7 @@ int run_compare(CompareOptions o, Streams& io) {
     // Under mpirun: this rank's share of the runs, then every run on rank 0 (docs/mpi.md).
     if (!mpi::distributed_sweep(config, completed, bar)) return 0;
   } else {
-    compute_missing_runs(config, checkpoints, completed, bar);
+    compute_missing_runs(config, checkpoints, completed, bar, io.err);
   }
   const SweepResult result = score_sweep(config, std::move(completed));
   bar.finish();

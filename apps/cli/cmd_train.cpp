@@ -321,8 +321,22 @@ int run_train(const TrainOptions& o, Streams& io) {
   // Each environment's comparison is stored as soon as it completes (`--resume` redoes none).
   for (std::size_t m = 0; m < maps.size() && !mpi::distributed(); ++m) {
     if (const auto stored = checkpoints ? checkpoints->load(m) : std::nullopt) {
-      results.push_back(downstream_result_from_json(*stored));
-      continue;
+      // Trusted only when it is this environment's comparison (not another unit copied over it).
+      std::optional<DownstreamResult> unit;
+      try {
+        unit = downstream_result_from_json(*stored);
+      } catch (const std::exception&) {
+      }
+      const auto runs = static_cast<std::size_t>(config.runs);
+      if (unit && unit->map_name == maps[m]->name() && !unit->results.empty() && unit->detected.size() == runs &&
+          std::all_of(unit->results.begin(), unit->results.end(),
+                      [&](const ConfigurationResult& c) { return c.steps.size() == runs; })) {
+        results.push_back(std::move(*unit));
+        continue;
+      }
+      checkpoints->reject(m);
+      io.err << fmt::format("note: the stored unit {} is not the comparison of environment '{}'; recomputed\n", m,
+                            maps[m]->name());
     }
     long long seen = 0;
     DownstreamConfig map_config = config;

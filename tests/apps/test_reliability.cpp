@@ -614,6 +614,30 @@ TEST_CASE("reliability: compare --resume after a kill reuses every stored run an
   fs::remove(log);
 }
 
+TEST_CASE("reliability: a stored unit copied over another is recomputed - not trusted") {
+  const fs::path reference = fresh_dir("reliability-unit-ref");
+  const fs::path out = fresh_dir("reliability-unit");
+  const fs::path log = fresh_dir("reliability-unit.log");
+  REQUIRE(wait_for(spawn(sweep_args(reference, 5))) == 0);
+  REQUIRE(wait_for(spawn(sweep_args(out, 5), "unit:7")) == -9);
+  const fs::path units = out.parent_path() / dot_name(out, ".resume");
+  REQUIRE(fs::exists(units / "unit-0.cbor"));
+  REQUIRE(fs::exists(units / "unit-1.cbor"));
+  const std::size_t stored = stored_units(out);
+  // Run 0's file over run 1's, and one unit that is not CBOR at all.
+  fs::copy_file(units / "unit-0.cbor", units / "unit-1.cbor", fs::copy_options::overwrite_existing);
+  subgoal::write_file_atomically((units / "unit-2.cbor").string(), "not cbor");
+  auto args = sweep_args(out, 5);
+  args.push_back("--resume");
+  REQUIRE(wait_for(spawn(args, "", log.string())) == 0);
+  const std::string err = subgoal::read_file(log.string());
+  CHECK(err.find("note: the stored unit 1 is not run 1 of this sweep; recomputed\n") != std::string::npos);
+  CHECK(err.find(fmt::format("resume: {} of 24 runs reused from the checkpoints, {} computed\n", stored - 2,
+                             24 - (stored - 2))) != std::string::npos);
+  check_resumed_set(reference, out);
+  fs::remove(log);
+}
+
 TEST_CASE("reliability: train --resume after a kill reuses the stored environment and is byte-identical") {
   const fs::path reference = fresh_dir("reliability-train-resume-ref");
   const fs::path out = fresh_dir("reliability-train-resume");

@@ -120,6 +120,20 @@ TaskIndex task_index(const SweepConfig& config, std::size_t task) {
 }
 }  // namespace
 
+bool run_result_fits(const SweepConfig& config, std::size_t task, const RunResult& run) {
+  if (task >= sweep_task_count(config)) return false;
+  const TaskIndex i = task_index(config, task);
+  const std::size_t episodes = static_cast<std::size_t>(config.run.episodes);
+  if (run.map_index != i.map || run.slip_index != i.slip || run.run != i.run ||
+      run.seed != config.seed + static_cast<std::uint64_t>(i.run) || run.episodes.size() != episodes ||
+      run.history.size() != config.sources.size() || run.final_scores.size() != config.sources.size())
+    return false;
+  const auto states = static_cast<std::size_t>(config.maps[static_cast<std::size_t>(i.map)]->num_states());
+  for (std::size_t k = 0; k < config.sources.size(); ++k)
+    if (run.history[k].size() != episodes || run.final_scores[k].size() != states) return false;
+  return true;
+}
+
 std::vector<GridWorld> sweep_worlds(const SweepConfig& config) {
   std::vector<GridWorld> worlds;
   worlds.reserve(config.maps.size());

@@ -93,5 +93,9 @@ std::vector<GridWorld> sweep_worlds(const SweepConfig& config);
 RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task,
                          std::span<const GridWorld> worlds);
 SweepResult score_sweep(const SweepConfig& config, std::vector<RunResult> runs);
+/// Whether `run` can be task `task`'s result: its map, slip, run index and seed are the task's,
+/// and it holds one history per source with one entry per episode (a stored `--resume` unit is
+/// checked before it is trusted).
+bool run_result_fits(const SweepConfig& config, std::size_t task, const RunResult& run);
 
 }  // namespace subgoal
