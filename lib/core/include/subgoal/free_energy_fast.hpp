@@ -9,7 +9,7 @@
 
 #include <span>
 
-#include "subgoal/free_energy.hpp"
+#include "subgoal/free_energy_types.hpp"
 
 namespace subgoal {
 
