@@ -238,9 +238,7 @@ void bench_end_episode(benchmark::State& state, const Workload* w, const SourceR
 }  // namespace
 
 int main(int argc, char** argv) {
-  static SourceRegistry registry;
-  register_core_sources(registry);
-  baselines::register_sources(registry);
+  const SourceRegistry& registry = baselines::all_sources();
   static std::vector<Workload> workloads;
   workloads.push_back(make_workload("four-rooms", load_benchmark_room("four-rooms")));
   workloads.push_back(make_workload("open-50x50", GridMap::parse(open_grid_text(50, 50), "<open 50x50>")));

@@ -242,9 +242,7 @@ int run_compare(CompareOptions o, Streams& io) {
     if (is_generated_rooms_name(m->name())) generated.push_back(m->name());
   for (const auto& file : o.map_files) maps.push_back(load_map_file(file));
   check_map_names(maps);
-  std::vector<std::string> all_names;
-  for (const auto& e : all_sources().entries()) all_names.push_back(e.name);
-  const auto sources = expand_list("sources", o.sources, all_names);
+  const auto sources = expand_list("sources", o.sources, all_sources().names());
   const std::vector<double> slips = parse_real_list("slips", o.slips, 0.0, 1.0);
   require_unique_reals("slips", slips);  // a repeated level would be a duplicate row
   SweepConfig config = make_sweep(o.run, maps, sources, slips);

@@ -34,15 +34,9 @@ struct DetectOptions {
   std::vector<std::string> argv;
 };
 
-std::vector<std::string> source_names() {
-  std::vector<std::string> names;
-  for (const auto& e : all_sources().entries()) names.push_back(e.name);
-  return names;
-}
-
 int run_detect(const DetectOptions& o, Streams& io) {
   auto map = resolve_map(o.env, o.map);
-  const auto sources = expand_list("source", o.source, source_names());
+  const auto sources = expand_list("source", o.source, all_sources().names());
   require_in_range("slip", o.slip, 0.0, 1.0);
   SweepConfig config = make_sweep(o.run, {map}, sources, {o.slip});
   if (o.states != "npy" && o.states != "json")

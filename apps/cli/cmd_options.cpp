@@ -27,11 +27,7 @@ namespace subgoal::cli {
 
 namespace options_detail {
 
-std::vector<std::string> registered_sources() {
-  std::vector<std::string> names;
-  for (const auto& e : all_sources().entries()) names.push_back(e.name);
-  return names;
-}
+std::vector<std::string> registered_sources() { return all_sources().names(); }
 
 std::map<std::string, ParamMap, std::less<>> source_params(const std::vector<std::string>& settings,
                                                            const std::vector<std::string>& sources) {

@@ -27,15 +27,7 @@
 
 namespace subgoal::cli {
 
-const SourceRegistry& all_sources() {
-  static const SourceRegistry registry = [] {
-    SourceRegistry r;
-    register_core_sources(r);
-    baselines::register_sources(r);
-    return r;
-  }();
-  return registry;
-}
+const SourceRegistry& all_sources() { return baselines::all_sources(); }
 
 std::shared_ptr<const GridMap> resolve_map(const std::string& env_name, const std::string& map_file) {
   if (!env_name.empty() && !map_file.empty())

@@ -19,7 +19,7 @@
 
 namespace subgoal::cli {
 
-/// The registry with the core and baseline sources.
+/// The registry with the core and baseline sources (baselines::all_sources(): one per process).
 const SourceRegistry& all_sources();
 
 /// A map by built-in name (`--env`) or file (`--map`); exactly one must be given

@@ -80,9 +80,7 @@ SweepConfig make_sweep(const RunOptions& o, std::vector<std::shared_ptr<const Gr
     c.run.acting = ActingMode::free_energy;
   else
     throw ConfigError("acting", fmt::format("'{}' is not allowed (allowed: epsilon-greedy, free-energy)", o.acting));
-  std::vector<std::string> registered;
-  for (const auto& e : all_sources().entries()) registered.push_back(e.name);
-  c.source_params = parse_source_params(o.params, c.sources, registered);
+  c.source_params = parse_source_params(o.params, c.sources, all_sources().names());
   c.validate();
   return c;
 }

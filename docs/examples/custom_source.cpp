@@ -1,31 +1,59 @@
-// Tutorial (docs/writing-a-source.md): write a SubgoalSource, register it, and compare it with the
-// free-energy detector on the same experience.
+// Tutorial (docs/writing-a-source.md): write a SubgoalSource with a parameter table, register it,
+// list its parameters, and compare it with the free-energy detector on the same experience.
 #include <cstdio>
 #include <memory>
 #include <vector>
 
 #include "subgoal/benchmark_rooms.hpp"
+#include "subgoal/core_sources.hpp"
+#include "subgoal/error.hpp"
+#include "subgoal/param_table.hpp"
 #include "subgoal/study/sweep.hpp"
 
 namespace {
 
 using namespace subgoal;
 
-/// Scores a state by how many times the agent entered it from another state (wall bumps and the
-/// teleport landing's own bumps do not count). The shared Otsu + NMS post-processing turns the
-/// scores into subgoals; nothing else is needed.
+/// The source's parameters, each listed once in `visit`: the registry reads a run's
+/// `--param entry-count.KEY=VALUE` through this table (typed, range-checked, unknown keys
+/// rejected), validate() checks a config built in C++, and `subgoal list --params` shows it.
+struct EntryCountConfig {
+  bool count_bumps = false;         ///< also count the steps that stay in their state
+  double decay = 1.0;               ///< counts are multiplied by this after every episode
+  PostprocessConfig postprocess{};  ///< the shared keys nms-radius, nms and otsu
+
+  template <class V>
+  void visit(V& v) {
+    v.boolean("count-bumps", count_bumps, "also count the steps that stay in their state (wall bumps)");
+    v.real("decay", decay, ParamRange::closed(0, 1), "counts are multiplied by this after every episode");
+    postprocess.visit(v);
+  }
+  void validate() const { check_params(*this); }
+};
+
+/// Scores a state by how many times the agent entered it from another state (by default wall
+/// bumps and the teleport landing's own bumps do not count). The shared Otsu + NMS
+/// post-processing turns the scores into subgoals; nothing else is needed.
 class EntryCountSource final : public SubgoalSource {
  public:
-  EntryCountSource(const SourceContext& context, PostprocessConfig post)
-      : SubgoalSource(context, post), entries_(static_cast<std::size_t>(context.num_states()), 0.0) {}
+  EntryCountSource(const SourceContext& context, EntryCountConfig config)
+      : SubgoalSource(context, config.postprocess),
+        config_(config),
+        entries_(static_cast<std::size_t>(context.num_states()), 0.0) {
+    config_.validate();
+  }
 
  private:
   void do_observe(const Transition& t, const QTableView& /*learner*/) override {
-    if (t.next_state != t.state) entries_[static_cast<std::size_t>(t.next_state)] += 1.0;
+    if (config_.count_bumps || t.next_state != t.state) entries_[static_cast<std::size_t>(t.next_state)] += 1.0;
+  }
+  void do_end_episode() override {
+    for (double& e : entries_) e *= config_.decay;
   }
   std::span<const double> do_scores() const override { return entries_; }
   void do_reset() override { std::fill(entries_.begin(), entries_.end(), 0.0); }
 
+  EntryCountConfig config_;
   std::vector<double> entries_;
 };
 
@@ -34,16 +62,23 @@ class EntryCountSource final : public SubgoalSource {
 int main() {
   SourceRegistry registry;
   register_core_sources(registry);  // "free-energy"
-  registry.add({"entry-count", "times a state is entered from another state",
-                [](const SourceContext& context, const ParamMap& params) -> std::unique_ptr<SubgoalSource> {
-                  ParamReader reader(params, "entry-count");
-                  const PostprocessConfig post = read_postprocess(reader);  // nms-radius, nms, otsu
-                  reader.finish();                                          // reject unknown keys
-                  return std::make_unique<EntryCountSource>(context, post);
-                }});
+  // One row, each field named: the factory and the parameter listing both come from the table.
+  registry.add(table_source<EntryCountSource, EntryCountConfig>(
+      {.name = "entry-count", .summary = "times a state is entered from another state"}));
+
+  // The listing, as `subgoal list --params` prints a registered source's.
+  std::printf("parameters of entry-count (--param entry-count.KEY=VALUE; shown with their defaults):\n%s\n",
+              param_table_text(registry.find("entry-count").parameters()).c_str());
+  // A misspelt key is an error, not a silently ignored setting.
+  const auto map = std::make_shared<const GridMap>(load_benchmark_room("four-rooms"));
+  try {
+    registry.create("entry-count", SourceContext{map, map->num_actions(), 1}, {{"count-bump", "true"}});
+  } catch (const ConfigError& e) {
+    std::printf("%s\n\n", e.what());
+  }
 
   SweepConfig sweep;
-  sweep.maps = {std::make_shared<const GridMap>(load_benchmark_room("four-rooms"))};
+  sweep.maps = {map};
   sweep.sources = {"free-energy", "entry-count"};
   sweep.slips = {0.33};
   sweep.runs = 8;

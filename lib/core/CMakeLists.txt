@@ -23,6 +23,7 @@ subgoal_add_library(core
     src/postprocess.cpp
     src/metrics.cpp
     src/source.cpp
+    src/core_sources.cpp
     src/thompson.cpp
     src/free_energy.cpp
     src/free_energy_fast.cpp

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core_test_helpers.hpp"
+#include "subgoal/core_sources.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/experiment.hpp"
 #include "subgoal/free_energy.hpp"

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "subgoal/benchmark_rooms.hpp"
+#include "subgoal/core_sources.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/logged_experience.hpp"
 

@@ -6,6 +6,7 @@
 #include <doctest/doctest.h>
 
 #include "subgoal/benchmark_rooms.hpp"
+#include "subgoal/core_sources.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/grid_world.hpp"
 #include "subgoal/source.hpp"

@@ -6,6 +6,7 @@
 
 #include "../options/fixtures.hpp"
 #include "subgoal/benchmark_rooms.hpp"
+#include "subgoal/core_sources.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/study/downstream.hpp"
 

@@ -1,13 +1,11 @@
 #include "subgoal/source.hpp"
 
-#include <array>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "subgoal/error.hpp"
-#include "subgoal/free_energy.hpp"
 #include "subgoal/state_graph.hpp"
 
 namespace subgoal {
@@ -96,54 +94,16 @@ const SourceInfo& SourceRegistry::find(std::string_view name) const {
   throw ConfigError("source", fmt::format("unknown source '{}' (known: {})", name, fmt::join(names, ", ")));
 }
 
+std::vector<std::string> SourceRegistry::names() const {
+  std::vector<std::string> names;
+  names.reserve(entries_.size());
+  for (const auto& e : entries_) names.push_back(e.name);
+  return names;
+}
+
 std::unique_ptr<SubgoalSource> SourceRegistry::create(std::string_view name, const SourceContext& context,
                                                       const ParamMap& params) const {
   return find(name).factory(context, params);
-}
-
-namespace {
-
-/// Reads a parameter table through a ParamReader (so that the reader's finish() knows the keys).
-/// Only the kinds PostprocessConfig's table uses are needed: integers with closed ranges,
-/// booleans and enumerations.
-struct ThroughParamReader {
-  ParamReader& reader;
-  void integer(std::string_view key, int& member, ParamRange range, std::string_view, std::string_view = {}) {
-    member = reader.integer(key, member, static_cast<int>(range.lo), static_cast<int>(range.hi));
-  }
-  void boolean(std::string_view key, bool& member, std::string_view, std::string_view = {}) {
-    member = reader.boolean(key, member);
-  }
-  template <class T, std::size_t N>
-  void choice(std::string_view key, T& member, const std::array<ParamChoice<T>, N>& choices, std::string_view,
-              std::string_view = {}) {
-    std::array<std::string_view, N> names;
-    std::string_view fallback;
-    for (std::size_t i = 0; i < N; ++i) {
-      names[i] = choices[i].name;
-      if (choices[i].value == member) fallback = choices[i].name;
-    }
-    const std::string name = reader.choice(key, fallback, names);
-    for (const auto& c : choices)
-      if (c.name == name) member = c.value;
-  }
-};
-
-}  // namespace
-
-PostprocessConfig read_postprocess(ParamReader& reader) {
-  PostprocessConfig c;
-  ThroughParamReader through{reader};
-  c.visit(through);
-  return c;
-}
-
-void register_core_sources(SourceRegistry& registry) {
-  registry.add({"free-energy", "model changes between main and aggregation space (Mesbah et al., Algorithm 1)",
-                [](const SourceContext& context, const ParamMap& params) -> std::unique_ptr<SubgoalSource> {
-                  return std::make_unique<FreeEnergySource>(context, FreeEnergyConfig::from_params(params));
-                },
-                false, [] { return describe_params(FreeEnergyConfig{}); }});
 }
 
 }  // namespace subgoal

@@ -7,7 +7,6 @@
 #include <string_view>
 
 #include "subgoal/param_table.hpp"
-#include "subgoal/params.hpp"
 
 namespace subgoal::baselines {
 
@@ -20,9 +19,5 @@ enum class DetectRule {
 /// The names of the `detect` parameter.
 inline constexpr std::array<ParamChoice<DetectRule>, 2> detect_rule_choices{
     {{"native", DetectRule::native}, {"postprocess", DetectRule::postprocess}}};
-
-/// Reads `detect` (native | postprocess) from `reader`, with `fallback` as default.
-/// Throws ConfigError naming the parameter for any other value.
-DetectRule read_detect_rule(ParamReader& reader, DetectRule fallback = DetectRule::native);
 
 }  // namespace subgoal::baselines

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "subgoal/grid_map.hpp"
-#include "subgoal/params.hpp"
+#include "subgoal/param_table.hpp"
 #include "subgoal/postprocess.hpp"
 #include "subgoal/sarsa.hpp"
 #include "subgoal/transition_graph.hpp"
@@ -142,7 +142,8 @@ struct SourceInfo {
   std::function<std::vector<ParamDescriptor>()> parameters = {};
 };
 
-/// Name -> factory table of sources. The CLI fills it with the core and the baseline sources.
+/// Name -> factory table of sources. The CLI, the Python module and the benchmarks share one with
+/// the core and the baseline sources (baselines::all_sources(), built once per process).
 class SourceRegistry {
  public:
   /// Adds a source; throws Error when the name is taken.
@@ -153,15 +154,42 @@ class SourceRegistry {
   std::unique_ptr<SubgoalSource> create(std::string_view name, const SourceContext& context,
                                         const ParamMap& params = {}) const;
   const std::vector<SourceInfo>& entries() const noexcept { return entries_; }
+  /// The registered names, in registration order.
+  std::vector<std::string> names() const;
 
  private:
   std::vector<SourceInfo> entries_;
 };
 
-/// Reads the shared post-processing keys (`nms-radius`, `nms`, `otsu`) from a parameter reader.
-PostprocessConfig read_postprocess(class ParamReader& reader);
+/// The fields of a registry row for a source built from a config with a parameter table
+/// (param_table.hpp), named at the call site:
+///
+///     registry.add(table_source<MySource, MyConfig>({.name = "my-source", .summary = "one line"}));
+template <class Config>
+struct TableSourceRow {
+  std::string name;                 ///< the source's name; also the prefix of its parameters ("my-source.KEY")
+  std::string summary;              ///< one line for `subgoal list`
+  Config defaults{};                ///< the values of the keys a run does not set (and the listing's defaults)
+  bool reads_ground_truth = false;  ///< see SourceInfo::reads_ground_truth
+};
 
-/// Registers the sources that live in the core library ("free-energy").
-void register_core_sources(SourceRegistry& registry);
+/// The registry row of a source `Source(const SourceContext&, Config)` whose `Config` has a
+/// parameter table (`visit`) and `validate()`: the factory reads a run's parameters with
+/// `read_params(row.defaults, params, row.name)` (range-checked, unknown keys rejected), and the
+/// listing (`subgoal list --params`, the docs tables) is `describe_params(row.defaults)`, so the
+/// parameters a source reads and the ones it lists are the same table.
+template <class Source, class Config>
+SourceInfo table_source(TableSourceRow<Config> row) {
+  SourceInfo info;
+  info.name = row.name;
+  info.summary = std::move(row.summary);
+  info.reads_ground_truth = row.reads_ground_truth;
+  info.factory = [name = row.name, defaults = row.defaults](const SourceContext& context,
+                                                            const ParamMap& params) -> std::unique_ptr<SubgoalSource> {
+    return std::make_unique<Source>(context, read_params(defaults, params, name));
+  };
+  info.parameters = [defaults = std::move(row.defaults)] { return describe_params(defaults); };
+  return info;
+}
 
 }  // namespace subgoal
