@@ -22,7 +22,7 @@ set(SUBGOAL_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "")
 set(SUBGOAL_PYTHON_PATH ${CMAKE_CURRENT_BINARY_DIR} CACHE INTERNAL "")
 
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/subgoal)
-pybind11_add_module(subgoal_python MODULE bind_module.cpp bind_envs.cpp bind_sources.cpp bind_options.cpp)
+pybind11_add_module(subgoal_python MODULE bind_module.cpp bind_common.cpp bind_envs.cpp bind_sources.cpp bind_options.cpp)
 set_target_properties(subgoal_python PROPERTIES OUTPUT_NAME _subgoal LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 target_link_libraries(subgoal_python PRIVATE subgoal::core subgoal::baselines subgoal::options
                       Python3::NumPy fmt::fmt subgoal_warnings)

@@ -18,7 +18,7 @@ namespace subgoal::python {
 
 namespace py = pybind11;
 
-/// The registry with the core and baseline sources (the same table as the CLI's).
+/// The registry with the core and baseline sources (baselines::all_sources(): the CLI's table).
 const SourceRegistry& registry();
 
 /// A 1-D integer array as int64 (no copy when it already is C-contiguous int64). Throws
