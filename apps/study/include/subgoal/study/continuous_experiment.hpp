@@ -1,5 +1,5 @@
 #pragma once
-/// \file experiment.hpp
+/// \file continuous_experiment.hpp
 /// The continuous-rooms experiment (the paper's Figure 10): runs of DQN + the model-change
 /// detector, binned model-change maps per checkpoint episode, subgoal regions from Otsu + NMS on
 /// the binned map scored against the ground-truth doorway region, the concentration of
