@@ -1,4 +1,5 @@
-// `subgoal list`: the built-in environments, the registered sources and the schedule presets;
+// `subgoal list`: the built-in environments, the generated map families (their name syntax), the
+// registered sources and the schedule presets;
 // `subgoal list --params SOURCE`: a source's parameter table (generated from its config's table).
 #include <ostream>
 
@@ -44,55 +45,67 @@ int list_parameters(const std::string& source, const std::string& format, Stream
 }  // namespace
 
 Command make_list_command() {
-  return {"list", "list built-in environments, registered sources and schedule presets",
-          [](CLI::App& sub, Streams& io) -> std::function<int()> {
-            auto format = std::make_shared<std::string>("table");
-            auto params = std::make_shared<std::string>();
-            sub.add_option("--format", *format, "table or json (with --params also markdown)")->capture_default_str();
-            sub.add_option("--params", *params, "list the parameters of this source (keys, defaults, ranges)");
-            return [format, params, &io]() {
-              if (!params->empty()) {
-                if (*format != "table" && *format != "json" && *format != "markdown")
-                  throw ConfigError("format",
-                                    fmt::format("'{}' is not allowed (allowed: table, json, markdown)", *format));
-                return list_parameters(*params, *format, io);
-              }
-              if (*format != "table" && *format != "json")
-                throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json)", *format));
-              nlohmann::json out = {{"environments", nlohmann::json::array()}, {"sources", nlohmann::json::array()}};
-              std::vector<std::vector<std::string>> envs = {
-                  {"environment", "alias", "states", "actions", "cap", "doorways", "description"}};
-              for (const auto& room : benchmark_rooms()) {
-                const GridMap map = load_benchmark_room(room.name);
-                envs.push_back({std::string(room.name), std::string(room.alias), std::to_string(map.num_states()),
-                                std::to_string(map.num_actions()), std::to_string(map.episode_cap()),
-                                std::to_string(map.bottleneck_groups().size()), std::string(room.summary)});
-                out["environments"].push_back({{"name", room.name},
-                                               {"alias", room.alias},
-                                               {"states", map.num_states()},
-                                               {"actions", map.num_actions()},
-                                               {"cap", map.episode_cap()},
-                                               {"doorways", map.bottleneck_groups().size()},
-                                               {"summary", room.summary}});
-              }
-              std::vector<std::vector<std::string>> sources = {{"source", "description"}};
-              for (const auto& info : all_sources().entries()) {
-                sources.push_back({info.name, info.summary});
-                out["sources"].push_back({{"name", info.name}, {"summary", info.summary}});
-              }
-              std::vector<std::string> presets;
-              for (auto p : Schedule::preset_names()) presets.emplace_back(p);
-              out["schedules"] = presets;
-              if (*format == "json") {
-                io.out << out.dump(1) << "\n";
-              } else {
-                io.out << format_table(envs) << "\n"
-                       << format_table(sources) << "\nschedule presets: " << fmt::format("{}", fmt::join(presets, ", "))
-                       << "\n";
-              }
-              return 0;
-            };
-          }};
+  return {
+      "list", "list built-in environments, generated map families, registered sources and schedule presets",
+      [](CLI::App& sub, Streams& io) -> std::function<int()> {
+        auto format = std::make_shared<std::string>("table");
+        auto params = std::make_shared<std::string>();
+        sub.add_option("--format", *format, "table or json (with --params also markdown)")->capture_default_str();
+        sub.add_option("--params", *params, "list the parameters of this source (keys, defaults, ranges)");
+        return [format, params, &io]() {
+          if (!params->empty()) {
+            if (*format != "table" && *format != "json" && *format != "markdown")
+              throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json, markdown)", *format));
+            return list_parameters(*params, *format, io);
+          }
+          if (*format != "table" && *format != "json")
+            throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json)", *format));
+          nlohmann::json out = {{"environments", nlohmann::json::array()}, {"sources", nlohmann::json::array()}};
+          std::vector<std::vector<std::string>> envs = {
+              {"environment", "alias", "states", "actions", "cap", "doorways", "description"}};
+          for (const auto& room : benchmark_rooms()) {
+            const GridMap map = load_benchmark_room(room.name);
+            envs.push_back({std::string(room.name), std::string(room.alias), std::to_string(map.num_states()),
+                            std::to_string(map.num_actions()), std::to_string(map.episode_cap()),
+                            std::to_string(map.bottleneck_groups().size()), std::string(room.summary)});
+            out["environments"].push_back({{"name", room.name},
+                                           {"alias", room.alias},
+                                           {"states", map.num_states()},
+                                           {"actions", map.num_actions()},
+                                           {"cap", map.episode_cap()},
+                                           {"doorways", map.bottleneck_groups().size()},
+                                           {"summary", room.summary}});
+          }
+          // Maps made by name: the same names `detect --env` and `compare --envs` / `train --envs` accept.
+          std::vector<std::vector<std::string>> generated = {{"generated map", "accepted by", "description"}};
+          out["generated_maps"] = nlohmann::json::array();
+          for (const GeneratedMapFamily& family : generated_map_families()) {
+            const char* accepted = family.one_map ? "--env, --envs" : "--envs";
+            generated.push_back({std::string(family.syntax), accepted, std::string(family.summary)});
+            out["generated_maps"].push_back({{"syntax", family.syntax},
+                                             {"accepted_by", family.one_map ? nlohmann::json::array({"--env", "--envs"})
+                                                                            : nlohmann::json::array({"--envs"})},
+                                             {"summary", family.summary}});
+          }
+          std::vector<std::vector<std::string>> sources = {{"source", "description"}};
+          for (const auto& info : all_sources().entries()) {
+            sources.push_back({info.name, info.summary});
+            out["sources"].push_back({{"name", info.name}, {"summary", info.summary}});
+          }
+          std::vector<std::string> presets;
+          for (auto p : Schedule::preset_names()) presets.emplace_back(p);
+          out["schedules"] = presets;
+          if (*format == "json") {
+            io.out << out.dump(1) << "\n";
+          } else {
+            io.out << format_table(envs) << "\n"
+                   << format_table(generated) << "\n"
+                   << format_table(sources) << "\nschedule presets: " << fmt::format("{}", fmt::join(presets, ", "))
+                   << "\n";
+          }
+          return 0;
+        };
+      }};
 }
 
 }  // namespace subgoal::cli

@@ -1,11 +1,13 @@
 // The CLI, in-process: subcommands, output files, exit codes and error messages.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -14,9 +16,11 @@
 #include "cli/command.hpp"
 #include "cli/common.hpp"
 #include "cli_test_helpers.hpp"
+#include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/free_energy_fast.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/large_maps.hpp"
+#include "subgoal/room_generator.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -40,6 +44,66 @@ TEST_CASE("cli: list shows every built-in room and the registered sources") {
   const json doc = json::parse(j.out);
   CHECK(doc["environments"].size() == 7);
   CHECK(doc["sources"].size() >= 1);
+}
+
+namespace {
+// The names a generated-map syntax stands for, with sample numbers: "rooms:RxC[:seed=N]" gives
+// rooms:12x14 and rooms:12x14:seed=3; "open-1e4, open-1e5" gives both aliases.
+std::vector<std::string> sample_names(std::string syntax) {
+  const auto fill = [](std::string text) {
+    for (const auto& [from, to] : {std::pair<std::string, std::string>{"RxC", "12x14"}, {"A..B", "4..6"}, {"=N", "=3"}})
+      for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+        text.replace(at, from.size(), to);
+    return text;
+  };
+  std::vector<std::string> names;
+  std::stringstream in(syntax);
+  for (std::string item; std::getline(in, item, ',');) {
+    item.erase(0, item.find_first_not_of(' '));
+    const std::size_t optional = item.find('[');
+    if (optional == std::string::npos) {
+      names.push_back(fill(item));
+      continue;
+    }
+    names.push_back(fill(item.substr(0, optional)));
+    names.push_back(fill(item.substr(0, optional) + item.substr(optional + 1, item.find(']') - optional - 1)));
+  }
+  return names;
+}
+}  // namespace
+
+TEST_CASE("cli: list shows the generated map families with their syntax in the table and in JSON") {
+  const Result r = cli({"list"});
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("generated map") != std::string::npos);
+  const json doc = json::parse(cli({"list", "--format", "json"}).out);
+  REQUIRE(doc.contains("generated_maps"));
+  std::vector<std::string> listed;
+  for (const json& family : doc["generated_maps"]) listed.push_back(family["syntax"].get<std::string>());
+  for (const char* syntax :
+       {"rooms-v1:seed=N", "rooms-v1:seeds=A..B", "rooms-v1:dev", "rooms-v1:test", "open:RxC", "rooms:RxC[:seed=N]",
+        "open-1e4, open-1e5, open-1e6", "rooms-1e4, rooms-1e5, rooms-1e6[:seed=N]"}) {
+    CAPTURE(syntax);
+    CHECK(std::find(listed.begin(), listed.end(), syntax) != listed.end());
+    CHECK(r.out.find(syntax) != std::string::npos);
+  }
+  REQUIRE(doc["generated_maps"].size() == subgoal::generated_map_families().size());
+  for (const json& family : doc["generated_maps"]) {
+    const std::string syntax = family["syntax"].get<std::string>();
+    CAPTURE(syntax);
+    CHECK(!family["summary"].get<std::string>().empty());
+    CHECK(r.out.find(family["summary"].get<std::string>()) != std::string::npos);
+    const bool one_map = family["accepted_by"] == json::array({"--env", "--envs"});
+    CHECK((one_map || family["accepted_by"] == json::array({"--envs"})));
+    // Every listed form is one the parsers accept: a single map's name resolves, a list expands.
+    for (const std::string& name : sample_names(syntax)) {
+      CAPTURE(name);
+      if (one_map)
+        CHECK_NOTHROW(subgoal::canonical_room_name(name));
+      else
+        CHECK(!subgoal::expand_generated_rooms(name).empty());
+    }
+  }
 }
 
 TEST_CASE("cli: --help on every subcommand exits 0 and documents its options") {

@@ -187,6 +187,25 @@ std::string open_room_text(int rows, int cols) {
   return text + border + "\n";
 }
 
+std::span<const GeneratedMapFamily> generated_map_families() noexcept {
+  // The forms that room_generator.cpp and large_maps.cpp parse (their error messages name the same).
+  static constexpr GeneratedMapFamily families[] = {
+      {"rooms-v1:seed=N",
+       "a generated map of 1x2 to 3x3 rooms with seeded doorways and obstacles (docs/held-out.md); N in [0, 2^63)",
+       true},
+      {"rooms-v1:seeds=A..B", "the rooms-v1 maps of seeds A to B inclusive (at most 100000 maps)", false},
+      {"rooms-v1:dev", "the 200 development seeds of rooms-v1: 0..199", false},
+      {"rooms-v1:test", "the 200 test seeds of rooms-v1: 1000000..1000199 (reporting only)", false},
+      {"open:RxC", "an open room of R x C free cells (docs/large-maps.md); R, C in [1, 10000], 2 <= R*C <= 4000000",
+       true},
+      {"rooms:RxC[:seed=N]",
+       "the same area in 9 x 9 rooms, one seeded doorway per adjacent pair; N in [0, 2^63), default 0", true},
+      {"open-1e4, open-1e5, open-1e6", "open rooms of 100x100, 316x316 and 1000x1000 cells", true},
+      {"rooms-1e4, rooms-1e5, rooms-1e6[:seed=N]", "rooms maps over 110x110, 348x348 and 1100x1100 cells", true},
+  };
+  return families;
+}
+
 GridMap load_benchmark_room(std::string_view name) {
   const std::string canonical = canonical_room_name(name);
   if (is_generated_rooms_name(canonical)) return load_generated_rooms(canonical);

@@ -3,6 +3,7 @@
 /// The built-in benchmark suite of the paper (Figure 6), each map versioned by name and carrying
 /// its ground-truth bottlenecks and episode cap.
 
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -30,6 +31,18 @@ GridMap load_benchmark_room(std::string_view name);
 /// and goal at the bottom-right one (no ground truth): the scaling workload of the benchmarks.
 /// Throws ConfigError unless rows, cols >= 1 and rows * cols >= 2.
 std::string open_room_text(int rows, int cols);
+/// A family of maps made by name where a built-in room name is accepted (room_generator.hpp,
+/// large_maps.hpp), as `subgoal list` shows it.
+struct GeneratedMapFamily {
+  std::string_view syntax;   ///< the name's form, e.g. "rooms-v1:seed=N"
+  std::string_view summary;  ///< what it makes, with the ranges of its numbers
+  bool one_map = true;       ///< names one map (`--env`, `--envs`) or a list of maps (`--envs` only)
+};
+
+/// The generated map families: rooms-v1 (one seed, a seed range, the dev and test splits), open
+/// and rooms maps of any size, and the large maps' size aliases.
+std::span<const GeneratedMapFamily> generated_map_families() noexcept;
+
 /// Resolves an alias to the versioned name (returns `name` itself when already versioned; a
 /// generated map's address in its canonical form `rooms-v1:seed=N`, a large map's as `open:RxC` or
 /// `rooms:RxC:seed=N`). Throws ConfigError when unknown.
