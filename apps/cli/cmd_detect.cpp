@@ -35,12 +35,6 @@ struct DetectOptions {
   std::vector<std::string> argv;
 };
 
-std::vector<std::string> source_names() {
-  std::vector<std::string> names;
-  for (const auto& e : all_sources().entries()) names.push_back(e.name);
-  return names;
-}
-
 /// Every logged move must be one the map allows (a move through a wall or between non-neighbours
 /// means the log and the map disagree): refused at the first one, or with --allow-impossible-moves
 /// counted in a note and replayed as logged.
@@ -63,7 +57,7 @@ void check_logged_moves(const LoggedExperience& log, std::shared_ptr<const GridM
 
 int run_detect(const DetectOptions& o, Streams& io) {
   auto map = resolve_map(o.env, o.map);
-  const auto sources = expand_list("source", o.source, source_names());
+  const auto sources = expand_list("source", o.source, all_sources().names());
   require_in_range("slip", o.slip, 0.0, 1.0);
   SweepConfig config = make_sweep(o.run, {map}, sources, {o.slip});
   if (o.states != "npy" && o.states != "json")
