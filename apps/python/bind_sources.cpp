@@ -109,6 +109,11 @@ std::vector<StateEdge> edge_list(const py::object& value, long long num_states) 
 }
 
 /// One registered source with its own replay (the learner view it needs).
+///
+/// Threads: every method runs under the GIL except the work of `observe_batch`, which releases it.
+/// A call while that work runs in another thread would race with it (a `reset` freed what the
+/// batch was writing: a crash), so every method first checks the `busy_` flag and raises
+/// RuntimeError instead. Flag, check and set all happen under the GIL, so no call slips between.
 class PySource {
  public:
   PySource(const std::string& name, const py::object& map, const py::object& params, long long seed,
@@ -165,6 +170,7 @@ class PySource {
   }
 
   void begin_episode(long long start, const py::object& q, const py::object& epsilon) {
+    not_busy("begin_episode");
     const StateId s = checked_state(start, num_states_, "start state");
     const auto v = view(q, epsilon, "begin_episode");
     replay_->begin_episode(s, v ? &*v : nullptr);
@@ -172,6 +178,7 @@ class PySource {
 
   void observe(long long s, long long a, double r, long long s2, bool terminated, bool truncated,
                const py::object& next_action, const py::object& q, const py::object& epsilon) {
+    not_busy("observe");
     const Transition t{checked_state(s, num_states_, "state"),
                        checked_action(a, num_actions_, "action"),
                        r,
@@ -187,9 +194,13 @@ class PySource {
     replay_->observe(t, next, v ? &*v : nullptr);
   }
 
-  void end_episode() { replay_->end_episode(); }
+  void end_episode() {
+    not_busy("end_episode");
+    replay_->end_episode();
+  }
 
   void observe_batch(const Columns& columns, const py::object& q, const py::object& epsilon) {
+    not_busy("observe_batch");
     py::array_t<double, py::array::c_style> table;
     std::span<const double> fixed;
     if (!q.is_none()) {
@@ -199,42 +210,60 @@ class PySource {
     std::optional<double> eps;
     if (!epsilon.is_none()) eps = epsilon.cast<double>();
     const ExperienceColumns view = columns.view();
+    // Set under the GIL; cleared after the GIL is back (the guard outlives the release).
+    busy_ = true;
+    const struct Clear {
+      bool& flag;
+      ~Clear() { flag = false; }
+    } clear{busy_};
     py::gil_scoped_release release;  // the arrays stay alive in `columns` and `table`
     replay_->replay(view, fixed, eps);
   }
 
   py::array_t<double> scores() const {
+    not_busy("scores");
     const auto s = source_->scores();
     return to_numpy(std::vector<double>(s.begin(), s.end()));
   }
-  py::array_t<StateId> subgoals() const { return to_numpy(source_->subgoals()); }
+  py::array_t<StateId> subgoals() const {
+    not_busy("subgoals");
+    return to_numpy(source_->subgoals());
+  }
   /// The kernel a free-energy source evaluates with ("exact" or "fast"), None for other sources.
   py::object kernel() const {
+    not_busy("kernel");
     const auto* fe = dynamic_cast<const FreeEnergySource*>(source_.get());
     if (fe == nullptr) return py::none();
     return py::str(fe->kernel() == FreeEnergyKernel::fast ? "fast" : "exact");
   }
   py::object threshold() const {
+    not_busy("threshold");
     const auto t = source_->threshold();
     return t ? py::object(py::float_(*t)) : py::object(py::none());
   }
   py::list history() const {
+    not_busy("history");
     py::list out;
     for (const SourceEpisode& e : replay_->history().front()) out.append(to_numpy(e.subgoals));
     return out;
   }
   py::dict diagnostics() const {
+    not_busy("diagnostics");
     py::dict out;
     for (const NamedMap& d : source_->diagnostics()) out[py::str(d.name)] = to_numpy(d.values);
     return out;
   }
   py::array_t<double> q_table() const {
+    not_busy("q_table");
     const QTableView v = replay_->learner().view();
     py::array_t<double> out({static_cast<py::ssize_t>(v.num_states), static_cast<py::ssize_t>(v.num_actions)});
     std::copy(v.values, v.values + v.num_states * v.num_actions, out.mutable_data());
     return out;
   }
-  void reset() { replay_->reset(); }
+  void reset() {
+    not_busy("reset");
+    replay_->reset();
+  }
 
   const std::string& name() const { return name_; }
   int num_states() const { return num_states_; }
@@ -250,7 +279,10 @@ class PySource {
     std::copy(flat.begin(), flat.end(), out.mutable_data());
     return out;
   }
-  const ExperienceReplay& replay() const { return *replay_; }
+  const ExperienceReplay& replay() const {
+    not_busy("this call");
+    return *replay_;
+  }
 
  private:
   std::string name_;
@@ -261,6 +293,15 @@ class PySource {
   std::unique_ptr<SubgoalSource> source_;
   std::unique_ptr<ExperienceReplay> replay_;
   py::array_t<double, py::array::c_style> q_;  // the caller's table of the last step (kept alive)
+  bool busy_ = false;                          // observe_batch is working without the GIL (read under it)
+
+  void not_busy(const char* call) const {
+    if (busy_)
+      throw std::runtime_error(fmt::format(
+          "Source.{}: this source is busy in observe_batch on another thread; calls on one Source must not overlap "
+          "(docs/python.md, \"Threads\")",
+          call));
+  }
 };
 
 /// The C++ batch path alone, for the benchmark: copies the log into C++ vectors once, then times

@@ -18,9 +18,28 @@
 namespace subgoal {
 namespace {
 
+/// Where `path` is written: itself, or for a symbolic link the file it points to (so the link
+/// stays a link and its target gets the new content). Refuses anything but a regular file or a
+/// new name: a device, FIFO, socket or folder would be replaced by the rename.
+std::filesystem::path write_target(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path target(path);
+  if (fs::is_symlink(fs::symlink_status(target, ec))) {
+    target = fs::weakly_canonical(target, ec);
+    if (ec) throw Error(fmt::format("cannot write '{}': cannot resolve the link: {}", path, ec.message()));
+  }
+  const fs::file_status status = fs::status(target, ec);
+  if (fs::exists(status) && !fs::is_regular_file(status))
+    throw ConfigError("path", fmt::format("cannot write '{}': it exists and is not a regular file ({}); only a new "
+                                          "name or a regular file is replaced",
+                                          path, fs::is_directory(status) ? "a folder" : "a device, FIFO or socket"));
+  return target;
+}
+
 void write_bytes(const std::string& path, const char* data, std::size_t size) {
   namespace fs = std::filesystem;
-  const fs::path target(path);
+  const fs::path target = write_target(path);
   // The temporary file sits beside the target so the rename stays on one file system.
   const fs::path temp =
       target.parent_path() / fmt::format(".{}.tmp-{}", target.filename().string(), static_cast<long>(::getpid()));

@@ -10,8 +10,10 @@
 
 namespace subgoal {
 
-/// Writes `content` to `path` atomically (temporary file + rename). Throws Error on failure,
-/// naming the path and the system error.
+/// Writes `content` to `path` atomically (temporary file + rename beside it). Throws Error on
+/// failure, naming the path and the system error. Only a new name or a regular file is replaced:
+/// a device, FIFO, socket or folder at `path` is a ConfigError ("path"), and a symbolic link is
+/// followed (its target gets the content, the link stays).
 void write_file_atomically(const std::string& path, std::string_view content);
 /// Binary variant.
 void write_file_atomically(const std::string& path, std::span<const std::uint8_t> content);
