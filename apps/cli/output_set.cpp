@@ -125,6 +125,15 @@ OutputSet::OutputSet(std::string target, std::ostream* notes) : target_(std::mov
   if (fs::exists(status)) {
     if (!fs::is_directory(status))
       throw ConfigError("out", fmt::format("'{}' exists and is not a folder", escape_for_message(target_)));
+    // A mount point (a container volume, say) cannot be renamed: the commit would fail with EBUSY
+    // after all the work, so it is refused now.
+    struct stat own {};
+    struct stat above {};
+    if (::stat(absolute.c_str(), &own) == 0 && ::stat(absolute.parent_path().c_str(), &above) == 0 &&
+        own.st_dev != above.st_dev)
+      throw ConfigError("out", fmt::format("'{}' is a mount point, which cannot be replaced as a whole; give a new "
+                                           "folder inside it, e.g. '{}/results'",
+                                           escape_for_message(target_), escape_for_message(target_)));
     if (!fs::is_empty(absolute, ec) && !is_subgoal_manifest(absolute))
       throw ConfigError("out", fmt::format("'{}' is a folder with other files and no manifest.json written by subgoal, "
                                            "so not a subgoal result set; a result set replaces its folder as a whole: "

@@ -721,6 +721,73 @@ TEST_CASE("reliability: a folder with a manifest.json that subgoal did not write
   fs::remove(log);
 }
 
+TEST_CASE("reliability: a mount point as --out is refused before any work") {
+  // A mount point cannot be renamed, so the commit would fail after all the work. Mounting needs
+  // root; elsewhere the case is reported as skipped (SUBGOAL_SKIP, tests/CMakeLists.txt).
+  const fs::path point = fresh_dir("reliability-mount");
+  fs::create_directories(point);
+  if (::geteuid() != 0 || shell("mount -t tmpfs -o size=1m tmpfs " + point.string() + " 2> /dev/null") != 0) {
+    MESSAGE("SUBGOAL_SKIP: mounting a tmpfs needs root");
+    fs::remove_all(point);
+    return;
+  }
+  const auto r = run_cli({"detect", "--env", "two-rooms", "--episodes", "3", "--out", point.string()});
+  CHECK(r.code == 2);
+  CHECK(r.err == fmt::format("error: out: '{}' is a mount point, which cannot be replaced as a whole; give a new "
+                             "folder inside it, e.g. '{}/results'\n",
+                             point.string(), point.string()));
+  const auto inside =
+      run_cli({"detect", "--env", "two-rooms", "--episodes", "3", "--out", (point / "results").string()});
+  CHECK(inside.code == 0);
+  CHECK(fs::exists(point / "results" / "result.json"));
+  CHECK(shell("umount " + point.string()) == 0);
+  fs::remove_all(point);
+}
+
+TEST_CASE("reliability: two compare runs on one --out never commit a mixed set - with kills and --resume" *
+          doctest::test_suite("slow")) {
+  // A (seed 5) and B (seed 1000) start together on one folder, repeatedly, some killed part-way and
+  // resumed. Whichever order the machine gives them, the committed set is always one run's whole
+  // set: the second writer is refused while the first holds the lock.
+  const fs::path ref_a = fresh_dir("reliability-two-a");
+  const fs::path ref_b = fresh_dir("reliability-two-b");
+  REQUIRE(wait_for(spawn(sweep_args(ref_a, 5))) == 0);
+  REQUIRE(wait_for(spawn(sweep_args(ref_b, 1000))) == 0);
+  auto set_a = snapshot(ref_a), set_b = snapshot(ref_b);
+  set_a.erase("manifest.json");
+  set_b.erase("manifest.json");
+  const fs::path out = fresh_dir("reliability-two");
+  int refused = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    CAPTURE(trial);
+    const std::string fault = trial % 3 == 0 ? fmt::format("unit:{}", 3 + trial) : "";
+    const pid_t a = spawn(sweep_args(out, 5), fault);
+    const pid_t b = spawn(sweep_args(out, 1000));
+    const int code_a = wait_for(a), code_b = wait_for(b);
+    CHECK((code_a == 0 || code_a == 2 || code_a == -9));
+    CHECK((code_b == 0 || code_b == 2));
+    refused += (code_a == 2) + (code_b == 2);
+    if (code_a ==
+        -9) {  // A was killed part-way: its resume completes A's set, or is refused if B's checkpoints are there
+      auto args = sweep_args(out, 5);
+      args.push_back("--resume");
+      const int resumed = wait_for(spawn(args));
+      CHECK((resumed == 0 || resumed == 2));
+    }
+    if (fs::exists(out)) {
+      auto seen = snapshot(out);
+      seen.erase("manifest.json");
+      CHECK((seen == set_a || seen == set_b));
+    }
+  }
+  MESSAGE(refused << " of 24 starts refused as second writers");
+  fs::remove_all(ref_a);
+  fs::remove_all(ref_b);
+  fs::remove_all(out);
+  std::error_code ec;
+  fs::remove_all(out.parent_path() / dot_name(out, ".resume"), ec);
+}
+
 TEST_CASE("reliability: SUBGOAL_FAULT is checked before any work") {
   const fs::path out = fresh_dir("reliability-fault-bad");
   const fs::path log = fresh_dir("reliability-fault-bad.log");
