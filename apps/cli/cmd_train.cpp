@@ -288,6 +288,7 @@ int run_train(const TrainOptions& o, Streams& io) {
   }
 
   ProgressBar bar(io.err, "train", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
+  bar.update(0, total);  // at once: the first report of a large run may take a while
   long long offset = 0;
   std::vector<DownstreamResult> results;
   if (mpi::distributed()) {

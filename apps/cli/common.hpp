@@ -90,7 +90,7 @@ class ProgressBar {
   std::string label_;
   bool enabled_;
   std::mutex mutex_;
-  int last_permille_ = -1;
+  int last_permille_ = -5;  // a step of 0.5% before 0: the first update draws
   bool finished_ = false;
 };
 

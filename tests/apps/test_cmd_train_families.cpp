@@ -111,3 +111,16 @@ TEST_CASE("train defaults: pessimistic initial values, a versus-primitives summa
                  "--sources", "none", "--format", "csv", "--no-progress"})
             .code == 0);
 }
+
+TEST_CASE("train --progress draws at once and advances per episode - not per run") {
+  // One run of 60 training episodes per configuration: reported per run, the bar would move in a
+  // few big steps; per episode it starts at 0 and moves every 0.5%.
+  const auto r = run_cli({"train", "--envs", "two-rooms", "--sources", "free-energy", "--runs", "1", "--episodes", "60",
+                          "--detection-episodes", "40", "--progress", "--threads", "1"});
+  REQUIRE(r.code == 0);
+  CHECK(r.err.find("train [..............................]   0.0% (0/") != std::string::npos);
+  int draws = 0;
+  for (std::size_t at = r.err.find("\rtrain ["); at != std::string::npos; at = r.err.find("\rtrain [", at + 1)) ++draws;
+  MESSAGE(draws << " progress lines");
+  CHECK(draws > 100);
+}

@@ -250,6 +250,20 @@ void summarize_runs(DownstreamResult& result, const DownstreamConfig& config) {
   }
 }
 
+namespace {
+/// Reports each finished episode of a detection run to the progress reporter, so a long run shows
+/// progress while it runs rather than once at its end.
+class EpisodeProgress final : public TransitionObserver {
+ public:
+  explicit EpisodeProgress(study::ProgressReporter& reporter) : reporter_(reporter) {}
+  void on_step(const Transition&) override {}
+  void on_episode_end() override { reporter_.add(1); }
+
+ private:
+  study::ProgressReporter& reporter_;
+};
+}  // namespace
+
 DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& registry, const DownstreamConfig& config,
                                 const DownstreamProgress& progress) {
   config.validate();
@@ -312,11 +326,11 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
     study::for_each_run(static_cast<std::size_t>(runs), config.threads, [&](std::size_t r) {
       RunData& data = run_data[r];
       data.experience = std::make_unique<ExperienceRecorder>(n);
-      TransitionObserver* observers[1] = {data.experience.get()};
+      EpisodeProgress episodes(reporter);
+      TransitionObserver* observers[2] = {data.experience.get(), &episodes};
       const NamedDetectionRun run = run_named_detection(detection_world, registry, config.sources, config.source_params,
                                                         config.detection, config.seed + r, observers);
       for (const auto& s : run.sources) data.detected.push_back(s->subgoals());
-      reporter.add(config.detection.episodes);
     });
   }
   for (const RunData& data : run_data) result.detected.push_back(data.detected);
@@ -362,8 +376,10 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
       const int cap = config.max_steps > 0 ? config.max_steps : default_episode_cap(env.map());
       std::vector<double>& steps = out.steps[static_cast<std::size_t>(job.run)];
       steps.reserve(static_cast<std::size_t>(config.episodes));
-      for (int e = 0; e < config.episodes; ++e) steps.push_back(run_episode(env, agent, rng, cap).steps);
-      reporter.add(config.episodes);
+      for (int e = 0; e < config.episodes; ++e) {
+        steps.push_back(run_episode(env, agent, rng, cap).steps);
+        reporter.add(1);  // per episode: a long training run shows progress while it runs
+      }
     }
   });
 
