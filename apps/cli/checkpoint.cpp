@@ -1,9 +1,17 @@
 #include "cli/checkpoint.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <climits>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <map>
+#include <span>
 #include <stdexcept>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -13,6 +21,7 @@
 #include "subgoal/error.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/options/learners.hpp"
+#include "subgoal/parse_number.hpp"
 
 namespace subgoal::cli {
 
@@ -21,9 +30,68 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* fingerprint_file = "configuration.json";
+constexpr const char* segment_prefix = "units-";
+constexpr const char* segment_suffix = ".seg";
 
-std::string unit_file(const std::string& folder, std::size_t index) {
-  return fmt::format("{}/unit-{}.cbor", folder, index);
+/// FNV-1a 64 over the record's index and body: a torn or altered record fails it.
+std::uint64_t record_hash(std::uint64_t index, std::span<const std::uint8_t> body) {
+  std::uint64_t h = 14695981039346656037ULL;
+  const auto mix = [&h](std::uint8_t byte) {
+    h ^= byte;
+    h *= 1099511628211ULL;
+  };
+  for (int k = 0; k < 8; ++k) mix(static_cast<std::uint8_t>(index >> (8 * k)));
+  for (const std::uint8_t byte : body) mix(byte);
+  return h;
+}
+
+void put_u64(std::vector<std::uint8_t>& out, std::uint64_t v) {
+  for (int k = 0; k < 8; ++k) out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+}
+
+std::uint64_t get_u64(const std::string& bytes, std::size_t at) {
+  std::uint64_t v = 0;
+  for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(static_cast<std::uint8_t>(bytes[at + k])) << (8 * k);
+  return v;
+}
+
+/// The valid records of one segment file, in order; reading stops at the first torn or altered
+/// record (a kill mid-append leaves at most the last one torn).
+std::vector<std::pair<std::size_t, std::string>> read_segment(const std::string& path) {
+  std::vector<std::pair<std::size_t, std::string>> records;
+  std::string bytes;
+  try {
+    bytes = read_file(path);
+  } catch (const Error&) {
+    return records;
+  }
+  std::size_t at = 0;
+  while (bytes.size() - at >= 24) {
+    const std::uint64_t index = get_u64(bytes, at);
+    const std::uint64_t length = get_u64(bytes, at + 8);
+    if (length > bytes.size() - at - 24) break;
+    const auto* body = reinterpret_cast<const std::uint8_t*>(bytes.data() + at + 16);
+    if (get_u64(bytes, at + 16 + length) != record_hash(index, {body, static_cast<std::size_t>(length)})) break;
+    records.emplace_back(static_cast<std::size_t>(index), bytes.substr(at + 16, static_cast<std::size_t>(length)));
+    at += 24 + static_cast<std::size_t>(length);
+  }
+  return records;
+}
+
+/// The segment files of a checkpoint folder with their numbers, in the order they were written.
+std::vector<std::pair<long, fs::path>> segments(const std::string& folder) {
+  std::vector<std::pair<long, fs::path>> found;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(segment_prefix, 0) != 0 || !name.ends_with(segment_suffix)) continue;
+    const std::string number =
+        name.substr(std::string_view(segment_prefix).size(),
+                    name.size() - std::string_view(segment_prefix).size() - std::string_view(segment_suffix).size());
+    if (const auto n = parse_whole_number<long>(number)) found.emplace_back(*n, entry.path());
+  }
+  std::sort(found.begin(), found.end());
+  return found;
 }
 
 std::vector<std::uint8_t> as_bytes(const std::string& text) { return {text.begin(), text.end()}; }
@@ -68,30 +136,68 @@ Checkpoints::Checkpoints(const std::string& target, const nlohmann::json& finger
   fs::create_directories(folder_, ec);
   if (ec) throw Error(fmt::format("cannot create the checkpoint folder '{}': {}", folder_, ec.message()));
   if (!fs::exists(folder_ + "/" + fingerprint_file)) write_file_atomically(folder_ + "/" + fingerprint_file, expected);
+  // Every unit stored so far (a later record of an index supersedes an earlier one), then a new
+  // segment of this process's own: one file per attempt, whatever the number of units.
+  long next = 0;
+  for (const auto& [number, segment] : segments(folder_)) {
+    for (auto& [index, body] : read_segment(segment.string())) stored_[index] = std::move(body);
+    next = number + 1;
+  }
+  segment_path_ = fmt::format("{}/{}{}{}", folder_, segment_prefix, next, segment_suffix);
+  segment_fd_ = ::open(segment_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
+  if (segment_fd_ < 0)
+    throw Error(fmt::format("cannot create the checkpoint file '{}': {}", segment_path_, std::strerror(errno)));
+}
+
+Checkpoints::~Checkpoints() {
+  if (segment_fd_ >= 0) ::close(segment_fd_);
 }
 
 std::optional<nlohmann::json> Checkpoints::load(std::size_t index) const {
-  const std::string path = unit_file(folder_, index);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return std::nullopt;
+  const auto it = stored_.find(index);
+  if (it == stored_.end()) return std::nullopt;
   try {
-    nlohmann::json value = nlohmann::json::from_cbor(as_bytes(read_file(path)));
+    nlohmann::json value = nlohmann::json::from_cbor(as_bytes(it->second));
     std::lock_guard lock(mutex_);
     ++loaded_;
     return value;
   } catch (const std::exception&) {
-    return std::nullopt;  // unreadable: recompute the unit
+    return std::nullopt;  // not a unit: recompute it
   }
 }
 
 void Checkpoints::save(std::size_t index, const nlohmann::json& value) {
-  const std::vector<std::uint8_t> bytes = nlohmann::json::to_cbor(value);
-  write_file_atomically(unit_file(folder_, index), bytes);
+  const std::vector<std::uint8_t> body = nlohmann::json::to_cbor(value);
+  std::vector<std::uint8_t> record;
+  record.reserve(body.size() + 24);
+  put_u64(record, index);
+  put_u64(record, body.size());
+  record.insert(record.end(), body.begin(), body.end());
+  put_u64(record, record_hash(index, body));
   {
     std::lock_guard lock(mutex_);
+    // One append per record, under the lock: records never interleave, and a kill tears at most
+    // the last one, which the hash then drops.
+    std::size_t done = 0;
+    while (done < record.size()) {
+      const ssize_t n = ::write(segment_fd_, record.data() + done, record.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0)
+        throw Error(fmt::format("cannot write the checkpoint file '{}': {}", segment_path_,
+                                std::strerror(n < 0 ? errno : ENOSPC)));
+      done += static_cast<std::size_t>(n);
+    }
     ++saved_;
   }
   fault_point(FaultKind::unit);
+}
+
+std::size_t count_stored_units(const std::string& target) {
+  const std::string folder = OutputSet::resume_folder(target);
+  std::map<std::size_t, bool> indices;
+  for (const auto& [number, segment] : segments(folder))
+    for (const auto& record : read_segment(segment.string())) indices[record.first] = true;
+  return indices.size();
 }
 
 void Checkpoints::reject(std::size_t) {

@@ -2,12 +2,16 @@
 /// \file checkpoint.hpp
 /// `--resume` (docs/cli-errors.md, "Resume"): `compare` and `train` store every completed unit
 /// of work (a detection run of the sweep; one environment of `train`) in a folder beside the
-/// output folder, `.NAME.resume/`, as CBOR files that round-trip every double exactly. A resumed
+/// output folder, `.NAME.resume/`, as CBOR records that round-trip every double exactly. Records
+/// are appended to one segment file per process (`units-N.seg`: index, length, CBOR body, FNV-1a
+/// hash, each integer 8 bytes little-endian), so a job of 10^5 runs writes a handful of files,
+/// not 10^5; a record torn by a kill fails its hash and is recomputed. A resumed
 /// run loads the stored units, computes only the missing ones and therefore writes results
 /// byte-identical to an uninterrupted run. The folder records the configuration it belongs to; a
 /// different configuration is refused (exit code 2). It is removed once the result set is committed.
 
 #include <cstddef>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -26,6 +30,9 @@ class Checkpoints {
   /// `fingerprint`. With `resume`, stored units of the same configuration are kept (a different
   /// configuration is a ConfigError("resume", ...)); without it the folder starts empty.
   Checkpoints(const std::string& target, const nlohmann::json& fingerprint, bool resume);
+  ~Checkpoints();
+  Checkpoints(const Checkpoints&) = delete;
+  Checkpoints& operator=(const Checkpoints&) = delete;
   /// The stored unit `index`, if any.
   std::optional<nlohmann::json> load(std::size_t index) const;
   /// Stores unit `index` atomically (temporary file + rename); thread-safe.
@@ -39,10 +46,16 @@ class Checkpoints {
 
  private:
   std::string folder_;
+  std::map<std::size_t, std::string> stored_;  // index -> CBOR body, read at construction
+  std::string segment_path_;                   // this process's segment
+  int segment_fd_ = -1;
   mutable std::mutex mutex_;
   mutable std::size_t loaded_ = 0;  // counted by the const load()
   std::size_t saved_ = 0;
 };
+
+/// How many distinct units the checkpoint folder of output folder `target` holds (valid records).
+std::size_t count_stored_units(const std::string& target);
 
 /// `argv` without `--resume`: a resumed set is the set of the uninterrupted command, and its
 /// manifest says so (byte-identical manifests).

@@ -23,6 +23,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "cli/checkpoint.hpp"
 #include "cli/npy.hpp"
 #include "cli/output_set.hpp"
 #include "cli/validate.hpp"
@@ -567,13 +568,39 @@ void check_resumed_set(const fs::path& reference, const fs::path& out) {
   fs::remove_all(out);
 }
 
-std::size_t stored_units(const fs::path& out) {
-  const fs::path folder = out.parent_path() / dot_name(out, ".resume");
-  std::size_t n = 0;
-  if (!fs::exists(folder)) return 0;
-  for (const auto& entry : fs::directory_iterator(folder))
-    n += entry.path().extension() == ".cbor" && entry.path().filename().string().rfind("unit-", 0) == 0;
-  return n;
+std::size_t stored_units(const fs::path& out) { return subgoal::cli::count_stored_units(out.string()); }
+
+/// One checkpoint record in the documented format (checkpoint.hpp): index, length, body, FNV-1a 64
+/// of index and body, each integer 8 bytes little-endian. Written here independently of the tool.
+std::string checkpoint_record(std::uint64_t index, const std::string& body) {
+  std::string out;
+  const auto put = [&out](std::uint64_t v) {
+    for (int k = 0; k < 8; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
+  };
+  std::uint64_t h = 14695981039346656037ULL;
+  for (int k = 0; k < 8; ++k) h = (h ^ ((index >> (8 * k)) & 0xff)) * 1099511628211ULL;
+  for (const char c : body) h = (h ^ static_cast<std::uint8_t>(c)) * 1099511628211ULL;
+  put(index);
+  put(body.size());
+  out += body;
+  put(h);
+  return out;
+}
+
+/// The body of record `index` in the first segment of `folder` that holds it.
+std::string stored_body(const fs::path& folder, std::uint64_t index) {
+  const std::string bytes = subgoal::read_file((folder / "units-0.seg").string());
+  const auto get = [&bytes](std::size_t at) {
+    std::uint64_t v = 0;
+    for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(static_cast<std::uint8_t>(bytes[at + k])) << (8 * k);
+    return v;
+  };
+  for (std::size_t at = 0; at + 24 <= bytes.size();) {
+    const std::uint64_t length = get(at + 8);
+    if (get(at) == index) return bytes.substr(at + 16, length);
+    at += 24 + length;
+  }
+  return {};
 }
 
 }  // namespace
@@ -599,6 +626,12 @@ TEST_CASE("reliability: compare --resume after a kill reuses every stored run an
   const std::size_t stored = stored_units(out);
   CHECK(stored >= 7);
   CHECK(stored <= 8);
+  // The units are records of one segment file, whatever their number (once a file each).
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(out.parent_path() / dot_name(out, ".resume")))
+    files.push_back(entry.path().filename().string());
+  std::sort(files.begin(), files.end());
+  CHECK(files == std::vector<std::string>{"configuration.json", "units-0.seg"});
   CHECK_FALSE(fs::exists(out));  // no set yet, and certainly not a partial one
   // A different configuration cannot resume these runs.
   auto other = sweep_args(out, 6);
@@ -614,26 +647,32 @@ TEST_CASE("reliability: compare --resume after a kill reuses every stored run an
   fs::remove(log);
 }
 
-TEST_CASE("reliability: a stored unit copied over another is recomputed - not trusted") {
+TEST_CASE("reliability: a stored unit filed under another index or damaged is recomputed - not trusted") {
   const fs::path reference = fresh_dir("reliability-unit-ref");
   const fs::path out = fresh_dir("reliability-unit");
   const fs::path log = fresh_dir("reliability-unit.log");
   REQUIRE(wait_for(spawn(sweep_args(reference, 5))) == 0);
   REQUIRE(wait_for(spawn(sweep_args(out, 5), "unit:7")) == -9);
   const fs::path units = out.parent_path() / dot_name(out, ".resume");
-  REQUIRE(fs::exists(units / "unit-0.cbor"));
-  REQUIRE(fs::exists(units / "unit-1.cbor"));
   const std::size_t stored = stored_units(out);
-  // Run 0's file over run 1's, and one unit that is not CBOR at all.
-  fs::copy_file(units / "unit-0.cbor", units / "unit-1.cbor", fs::copy_options::overwrite_existing);
-  subgoal::write_file_atomically((units / "unit-2.cbor").string(), "not cbor");
+  REQUIRE(stored >= 7);
+  const std::string run0 = stored_body(units, 0);
+  REQUIRE(!run0.empty());
+  // Which runs the two threads had stored is up to the scheduler; those at 1 and 2 are lost below.
+  const std::size_t kept = stored - !stored_body(units, 1).empty() - !stored_body(units, 2).empty();
+  // A later segment: run 0's record filed as run 1's, a record at index 2 that is not CBOR, and a
+  // torn record (a kill mid-append) that must be ignored.
+  const std::string torn = checkpoint_record(3, run0);
+  subgoal::write_file_atomically(
+      (units / "units-7.seg").string(),
+      checkpoint_record(1, run0) + checkpoint_record(2, "not cbor") + torn.substr(0, torn.size() / 2));
   auto args = sweep_args(out, 5);
   args.push_back("--resume");
   REQUIRE(wait_for(spawn(args, "", log.string())) == 0);
   const std::string err = subgoal::read_file(log.string());
   CHECK(err.find("note: the stored unit 1 is not run 1 of this sweep; recomputed\n") != std::string::npos);
-  CHECK(err.find(fmt::format("resume: {} of 24 runs reused from the checkpoints, {} computed\n", stored - 2,
-                             24 - (stored - 2))) != std::string::npos);
+  CHECK(err.find(fmt::format("resume: {} of 24 runs reused from the checkpoints, {} computed\n", kept, 24 - kept)) !=
+        std::string::npos);
   check_resumed_set(reference, out);
   fs::remove(log);
 }

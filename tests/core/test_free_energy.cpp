@@ -1014,3 +1014,32 @@ TEST_CASE("free energy: mirroring the learner's initial Q refreshes evaluations 
     CHECK(e.aggregation.q[static_cast<std::size_t>(a)] == 5.0);
   }
 }
+
+TEST_CASE("free energy: an L whose aggregation space would explode is refused before it is built") {
+  // A 300 x 300 open room: 90,000 states. L = 60 gives each state up to 11,277 neighbours (the
+  // lattice points of the open disc, counted independently in Python), 1.01e9 in all, beyond the
+  // 2^28 limit; L = 2 gives 9.
+  std::string text;
+  for (int r = 0; r < 302; ++r) {
+    std::string row(302, r == 0 || r == 301 ? '#' : '.');
+    row.front() = row.back() = '#';
+    if (r == 1) row[1] = 'S';
+    if (r == 300) row[300] = 'G';
+    text += row + "\n";
+  }
+  const auto open = test::map_from(text, "open-300");
+  FreeEnergyConfig wide;
+  wide.aggregation_radius = 60;
+  try {
+    FreeEnergySource source(SourceContext{open, 4, 1}, wide);
+    FAIL("no exception");
+  } catch (const ConfigError& e) {
+    CHECK(e.parameter() == "L");
+    CHECK(std::string(e.what()) ==
+          "L: 60 gives each of the map's 90000 states up to 11277 aggregation neighbours (1.01e+09 in all), more "
+          "than the 2.68e+08 the aggregation space may hold; choose a smaller L");
+  }
+  FreeEnergyConfig narrow;
+  FreeEnergySource source(SourceContext{open, 4, 1}, narrow);
+  CHECK(source.neighbourhood(open->state_at({150, 150}).value()).size() == 9);
+}

@@ -250,6 +250,32 @@ void aggregate_stats(std::span<const ActionStats* const> neighbours, int num_act
   with_action_count(num_actions, [&](auto n) { aggregate_rows<n()>(neighbours, num_actions, out.data()); });
 }
 
+namespace {
+/// The most entries the aggregation neighbourhoods of a map may hold (2^28 state ids, 1 GiB):
+/// beyond it a large L would take minutes to hours and gigabytes before the first episode.
+constexpr double max_aggregation_entries = 268435456.0;
+
+/// Refuses, before anything is built, an L whose neighbourhoods could exceed the limit: each of
+/// the map's states has at most min(states, lattice points of the open disc of radius L) of them.
+void check_aggregation_size(int num_states, int reach, double radius) {
+  const double l2 = radius * radius;
+  double disc = 0;  // lattice points (dr, dc) with dr^2 + dc^2 < L^2, counted row by row
+  for (int dr = -reach; dr <= reach && disc < num_states; ++dr) {
+    const double rest = l2 - static_cast<double>(dr) * dr;
+    if (rest <= 0) continue;
+    const double half = std::ceil(std::sqrt(rest)) - 1;  // |dc| <= half with dc^2 < rest
+    disc += 2 * half + 1 + (half * half + 2 * half + 1 < rest ? 2 : 0);
+  }
+  const double per_state = std::min(disc, static_cast<double>(num_states));
+  const double total = per_state * num_states;
+  if (total > max_aggregation_entries)
+    throw ConfigError("L",
+                      fmt::format("{} gives each of the map's {} states up to {:.0f} aggregation neighbours ({:.3g} "
+                                  "in all), more than the {:.3g} the aggregation space may hold; choose a smaller L",
+                                  radius, num_states, per_state, total, max_aggregation_entries));
+}
+}  // namespace
+
 FreeEnergySource::FreeEnergySource(const SourceContext& context, FreeEnergyConfig config)
     : SubgoalSource(context, config.postprocess), config_(config), num_actions_(context.num_actions) {
   config_.validate();
@@ -269,6 +295,7 @@ FreeEnergySource::FreeEnergySource(const SourceContext& context, FreeEnergyConfi
   // phi(s): the free cells at Euclidean distance < L, walls ignored (the paper's aggregation space).
   const double l2 = config_.aggregation_radius * config_.aggregation_radius;
   const int reach = static_cast<int>(std::ceil(config_.aggregation_radius));
+  check_aggregation_size(m.num_states(), reach, config_.aggregation_radius);
   neighbour_offsets_.push_back(0);
   for (StateId s = 0; s < m.num_states(); ++s) {
     const Cell c = m.cell(s);
