@@ -15,6 +15,7 @@
 
 #include <fmt/format.h>
 
+#include "cli/common.hpp"
 #include "cli/fault_point.hpp"
 #include "cli/output_set.hpp"
 #include "cli/validate.hpp"
@@ -32,18 +33,6 @@ namespace {
 constexpr const char* fingerprint_file = "configuration.json";
 constexpr const char* segment_prefix = "units-";
 constexpr const char* segment_suffix = ".seg";
-
-/// FNV-1a 64 over the record's index and body: a torn or altered record fails it.
-std::uint64_t record_hash(std::uint64_t index, std::span<const std::uint8_t> body) {
-  std::uint64_t h = 14695981039346656037ULL;
-  const auto mix = [&h](std::uint8_t byte) {
-    h ^= byte;
-    h *= 1099511628211ULL;
-  };
-  for (int k = 0; k < 8; ++k) mix(static_cast<std::uint8_t>(index >> (8 * k)));
-  for (const std::uint8_t byte : body) mix(byte);
-  return h;
-}
 
 void put_u64(std::vector<std::uint8_t>& out, std::uint64_t v) {
   for (int k = 0; k < 8; ++k) out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
@@ -70,8 +59,9 @@ std::vector<std::pair<std::size_t, std::string>> read_segment(const std::string&
     const std::uint64_t index = get_u64(bytes, at);
     const std::uint64_t length = get_u64(bytes, at + 8);
     if (length > bytes.size() - at - 24) break;
-    const auto* body = reinterpret_cast<const std::uint8_t*>(bytes.data() + at + 16);
-    if (get_u64(bytes, at + 16 + length) != record_hash(index, {body, static_cast<std::size_t>(length)})) break;
+    // The hash covers index, length and body: a torn or altered record fails it.
+    const std::string_view hashed(bytes.data() + at, 16 + static_cast<std::size_t>(length));
+    if (get_u64(bytes, at + 16 + length) != fnv1a64(hashed)) break;
     records.emplace_back(static_cast<std::size_t>(index), bytes.substr(at + 16, static_cast<std::size_t>(length)));
     at += 24 + static_cast<std::size_t>(length);
   }
@@ -173,7 +163,7 @@ void Checkpoints::save(std::size_t index, const nlohmann::json& value) {
   put_u64(record, index);
   put_u64(record, body.size());
   record.insert(record.end(), body.begin(), body.end());
-  put_u64(record, record_hash(index, body));
+  put_u64(record, fnv1a64({reinterpret_cast<const char*>(record.data()), record.size()}));
   {
     std::lock_guard lock(mutex_);
     // One append per record, under the lock: records never interleave, and a kill tears at most

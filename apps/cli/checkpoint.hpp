@@ -3,8 +3,8 @@
 /// `--resume` (docs/cli-errors.md, "Resume"): `compare` and `train` store every completed unit
 /// of work (a detection run of the sweep; one environment of `train`) in a folder beside the
 /// output folder, `.NAME.resume/`, as CBOR records that round-trip every double exactly. Records
-/// are appended to one segment file per process (`units-N.seg`: index, length, CBOR body, FNV-1a
-/// hash, each integer 8 bytes little-endian), so a job of 10^5 runs writes a handful of files,
+/// are appended to one segment file per process (`units-N.seg`: index, length, CBOR body, the
+/// FNV-1a 64 of those, each integer 8 bytes little-endian), so a job of 10^5 runs writes a handful of files,
 /// not 10^5; a record torn by a kill fails its hash and is recomputed. A resumed
 /// run loads the stored units, computes only the missing ones and therefore writes results
 /// byte-identical to an uninterrupted run. The folder records the configuration it belongs to; a

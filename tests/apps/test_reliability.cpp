@@ -570,19 +570,18 @@ void check_resumed_set(const fs::path& reference, const fs::path& out) {
 
 std::size_t stored_units(const fs::path& out) { return subgoal::cli::count_stored_units(out.string()); }
 
-/// One checkpoint record in the documented format (checkpoint.hpp): index, length, body, FNV-1a 64
-/// of index and body, each integer 8 bytes little-endian. Written here independently of the tool.
+/// One checkpoint record in the documented format (checkpoint.hpp): index, length, body, then the
+/// FNV-1a 64 of those, each integer 8 bytes little-endian. Written here independently of the tool.
 std::string checkpoint_record(std::uint64_t index, const std::string& body) {
   std::string out;
   const auto put = [&out](std::uint64_t v) {
     for (int k = 0; k < 8; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
   };
-  std::uint64_t h = 14695981039346656037ULL;
-  for (int k = 0; k < 8; ++k) h = (h ^ ((index >> (8 * k)) & 0xff)) * 1099511628211ULL;
-  for (const char c : body) h = (h ^ static_cast<std::uint8_t>(c)) * 1099511628211ULL;
   put(index);
   put(body.size());
   out += body;
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const char c : out) h = (h ^ static_cast<std::uint8_t>(c)) * 1099511628211ULL;
   put(h);
   return out;
 }
