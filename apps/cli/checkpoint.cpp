@@ -7,7 +7,6 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
-#include <span>
 #include <stdexcept>
 
 #include <fcntl.h>

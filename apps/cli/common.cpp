@@ -235,8 +235,15 @@ void ProgressBar::update(long long done, long long total) {
   last_permille_ = permille;
   constexpr int width = 30;
   const int filled = width * permille / 1000;
-  err_ << fmt::format("\r{} [{}{}] {:5.1f}% ({}/{})", label_, std::string(static_cast<std::size_t>(filled), '#'),
-                      std::string(static_cast<std::size_t>(width - filled), '.'), permille / 10.0, done, total)
+  std::string eta;
+  if (done > 0 && done < total) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const auto left = static_cast<long long>(elapsed * static_cast<double>(total - done) / static_cast<double>(done));
+    eta = left >= 60 ? fmt::format(" ETA {} min {:02} s", left / 60, left % 60) : fmt::format(" ETA {} s", left);
+  }
+  // Padded so that a shorter line fully overwrites a longer one.
+  err_ << fmt::format("\r{} [{}{}] {:5.1f}% ({}/{}){:<18}", label_, std::string(static_cast<std::size_t>(filled), '#'),
+                      std::string(static_cast<std::size_t>(width - filled), '.'), permille / 10.0, done, total, eta)
        << std::flush;
 }
 

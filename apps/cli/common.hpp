@@ -3,6 +3,7 @@
 /// Helpers shared by the subcommands: output formats, JSON files, manifests, progress bars, the
 /// source registry with every source, and environment lookup.
 
+#include <chrono>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -81,7 +82,8 @@ bool progress_enabled(std::ostream& err, int flag /* +1 on, -1 off, 0 auto */);
 class ProgressBar {
  public:
   ProgressBar(std::ostream& err, std::string label, bool enabled = true);
-  /// Thread-safe update with `done` of `total` units.
+  /// Thread-safe update with `done` of `total` units; once some are done, the line ends with the
+  /// time left at the rate so far (`ETA 3 min 20 s`).
   void update(long long done, long long total);
   void finish();
 
@@ -92,6 +94,7 @@ class ProgressBar {
   std::mutex mutex_;
   int last_permille_ = -5;  // a step of 0.5% before 0: the first update draws
   bool finished_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 /// Renders rows as an aligned text table (first row = header).

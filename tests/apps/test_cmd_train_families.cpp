@@ -112,7 +112,7 @@ TEST_CASE("train defaults: pessimistic initial values, a versus-primitives summa
             .code == 0);
 }
 
-TEST_CASE("train --progress draws at once and advances per episode - not per run") {
+TEST_CASE("train --progress draws at once and advances per episode with an ETA - not per run") {
   // One run of 60 training episodes per configuration: reported per run, the bar would move in a
   // few big steps; per episode it starts at 0 and moves every 0.5%.
   const auto r = run_cli({"train", "--envs", "two-rooms", "--sources", "free-energy", "--runs", "1", "--episodes", "60",
@@ -123,4 +123,5 @@ TEST_CASE("train --progress draws at once and advances per episode - not per run
   for (std::size_t at = r.err.find("\rtrain ["); at != std::string::npos; at = r.err.find("\rtrain [", at + 1)) ++draws;
   MESSAGE(draws << " progress lines");
   CHECK(draws > 100);
+  CHECK(r.err.find(" ETA ") != std::string::npos);  // the time left at the rate so far
 }
