@@ -28,6 +28,7 @@ GridWorld::GridWorld(std::shared_ptr<const GridMap> map, GridWorldConfig config)
   num_actions_ = map_->num_actions();
   tables_ = build_tables(*map_, config_, num_actions_);
   moves_ = tables_->moves.data();
+  outcomes_ = tables_->outcomes;
 }
 
 GridWorld GridWorld::with_slip(double slip, StartMode start) const {
@@ -41,17 +42,20 @@ GridWorld GridWorld::with_slip(double slip, StartMode start) const {
 std::shared_ptr<const GridWorld::Tables> GridWorld::build_tables(const GridMap& m, const GridWorldConfig& config,
                                                                  int num_actions) {
   auto tables = std::make_shared<Tables>();
-  std::vector<StepResult>& moves = tables->moves;
+  std::vector<Move>& moves = tables->moves;
   std::vector<StateId>& starts = tables->corners;
+  enum : std::uint8_t { step, wall, goal };
+  tables->outcomes = {std::pair{config.step_reward, false}, std::pair{config.wall_reward, false},
+                      std::pair{config.goal_reward, true}};
   auto land = [&](Cell cell) -> StateId {
     for (const Jump& t : m.teleports())
       if (t.from == cell) return *m.state_at(t.to);
     return *m.state_at(cell);
   };
-  auto arrive = [&](StateId s, StateId next) -> StepResult {
-    if (next == s) return {s, config.step_reward, false};
-    if (next == m.goal()) return {next, config.goal_reward, true};
-    return {next, config.step_reward, false};
+  auto arrive = [&](StateId s, StateId next) -> Move {
+    if (next == s) return {s, step};
+    if (next == m.goal()) return {next, goal};
+    return {next, step};
   };
   moves.resize(static_cast<std::size_t>(m.num_states() * num_actions));
   static constexpr int dr[4] = {-1, 1, 0, 0};
@@ -60,18 +64,17 @@ std::shared_ptr<const GridWorld::Tables> GridWorld::build_tables(const GridMap& 
     const Cell here = m.cell(s);
     for (int a = 0; a < 4; ++a) {
       const Cell target{here.row + dr[a], here.col + dc[a]};
-      StepResult result;
+      Move result;
       if (m.is_wall(target)) {
-        result = {s, config.wall_reward, false};  // collision: stay, wall reward
+        result = {s, wall};  // collision: stay, wall reward
       } else {
         const StateId next = land(target);
-        result =
-            next == m.goal() ? StepResult{next, config.goal_reward, true} : StepResult{next, config.step_reward, false};
+        result = next == m.goal() ? Move{next, goal} : Move{next, step};
       }
       moves[static_cast<std::size_t>(s * num_actions + a)] = result;
     }
     if (num_actions == 5) {
-      StepResult result{s, config.step_reward, false};  // transfer elsewhere: a no-op step
+      Move result{s, step};  // transfer elsewhere: a no-op step
       for (const Jump& j : m.transfers())
         if (j.from == here) result = arrive(s, land(j.to));
       moves[static_cast<std::size_t>(s * num_actions + 4)] = result;
@@ -109,12 +112,12 @@ StepResult GridWorld::step(StateId s, ActionId a, Rng& rng) const noexcept {
   // Reference stream: u = uniform(); a slip (u < p) replaces the action by below4().
   const double u = rng.uniform();
   const int direction = u < config_.slip ? rng.below4() : a;
-  return moves_[static_cast<std::size_t>(s * num_actions_ + direction)];
+  return result_of(moves_[static_cast<std::size_t>(s * num_actions_ + direction)]);
 }
 
 StepResult GridWorld::deterministic_step(StateId s, ActionId a) const noexcept {
   assert(s >= 0 && s < num_states() && a >= 0 && a < num_actions_);
-  return moves_[static_cast<std::size_t>(s * num_actions_ + a)];
+  return result_of(moves_[static_cast<std::size_t>(s * num_actions_ + a)]);
 }
 
 std::vector<Outcome> GridWorld::outcomes(StateId s, ActionId a) const {

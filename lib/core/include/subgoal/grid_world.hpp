@@ -2,8 +2,11 @@
 /// \file grid_world.hpp
 /// The stochastic grid world of the paper's experiments, built from a GridMap.
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "subgoal/environment.hpp"
@@ -71,16 +74,29 @@ class GridWorld {
   const std::vector<StateId>& corner_starts() const noexcept { return tables_->corners; }
 
  private:
-  struct Tables {
-    std::vector<StepResult> moves;  // num_states * num_actions deterministic results
-    std::vector<StateId> corners;
+  /// A deterministic move, packed: the next state and which of the three rewards it earns (8
+  /// bytes where a StepResult takes 24: 32 MB instead of 96 MB per million states of four actions).
+  struct Move {
+    StateId next = 0;
+    std::uint8_t outcome = 0;  // an index into Tables::outcomes
   };
+  struct Tables {
+    std::vector<Move> moves;  // num_states * num_actions deterministic results
+    std::vector<StateId> corners;
+    /// The reward and termination of each outcome: a step, a wall bump, entering the goal.
+    std::array<std::pair<double, bool>, 3> outcomes{};
+  };
+  StepResult result_of(const Move& move) const noexcept {
+    const auto& [reward, terminated] = outcomes_[move.outcome];
+    return {move.next, reward, terminated};
+  }
   static std::shared_ptr<const Tables> build_tables(const GridMap& m, const GridWorldConfig& config, int num_actions);
   std::shared_ptr<const GridMap> map_;
   GridWorldConfig config_;
   int num_actions_ = 4;
-  std::shared_ptr<const Tables> tables_;  // shared by the worlds derived with with_slip
-  const StepResult* moves_ = nullptr;     // tables_->moves.data(), read at every step
+  std::shared_ptr<const Tables> tables_;               // shared by the worlds derived with with_slip
+  const Move* moves_ = nullptr;                        // tables_->moves.data(), read at every step
+  std::array<std::pair<double, bool>, 3> outcomes_{};  // tables_->outcomes, beside moves_
 };
 
 static_assert(TabularModel<GridWorld>);
