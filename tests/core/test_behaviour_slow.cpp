@@ -175,7 +175,10 @@ TEST_SUITE("slow") {
     // chance 0.372). First, the pinned rates are not an accident of seeds 1..1000: the fresh rate
     // lies within 3 standard errors of the difference of two independent proportions (measured
     // z = 2.1 for paper-literal, 1.2 for default).
-    for (const auto& [pinned, fresh] : {std::pair{&literal, &fresh_literal}, std::pair{&constant, &fresh_constant}}) {
+    for (const auto& pair : {std::pair{&literal, &fresh_literal}, std::pair{&constant, &fresh_constant}}) {
+      // (Not a structured binding: clang 14 cannot capture one in CAPTURE's lambda.)
+      const Measured* pinned = pair.first;
+      const Measured* fresh = pair.second;
       const double p = (pinned->hits + fresh->hits) / static_cast<double>(pinned->runs + fresh->runs);
       const double se = std::sqrt(p * (1 - p) * (1.0 / pinned->runs + 1.0 / fresh->runs));
       CAPTURE(hit_rate(*pinned));
