@@ -48,6 +48,21 @@ def test_a_fifo_or_a_folder_is_refused_and_left_as_it_was(saver, log, options_an
 
 
 @pytest.mark.parametrize("saver", ["save_transitions", "OptionSet.save"])
+def test_a_device_node_is_refused_and_left_as_it_was(saver, log, options_and_env, tmp_path):
+    # A character device with /dev/null's numbers, made in the test's own folder (root only): as
+    # root the rename once replaced such a node by a regular CSV file.
+    save = savers(log, options_and_env)[saver]
+    node = tmp_path / "null"
+    try:
+        os.mknod(node, stat.S_IFCHR | 0o666, os.stat("/dev/null").st_rdev)
+    except PermissionError:
+        pytest.skip("making a device node needs root")
+    with pytest.raises(ValueError, match=r"not a regular file \(a device, FIFO or socket\)"):
+        save(str(node))
+    assert stat.S_ISCHR(os.lstat(node).st_mode)
+
+
+@pytest.mark.parametrize("saver", ["save_transitions", "OptionSet.save"])
 def test_a_symlink_is_followed_and_stays_a_link(saver, log, options_and_env, tmp_path):
     save = savers(log, options_and_env)[saver]
     target = tmp_path / "real.txt"
