@@ -5,16 +5,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <ostream>
 #include <sstream>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "cli/command_run.hpp"
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
 #include "cli/output_set.hpp"
 #include "cli/result_json.hpp"
+#include "cli/run_options.hpp"
 #include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/figures/grid.hpp"
@@ -29,21 +32,72 @@ using namespace subgoal::continuous;
 namespace {
 
 struct ContinuousOptions {
-  ContinuousExperimentConfig config;
+  ContinuousExperimentConfig config;  // the numeric settings: their defaults are the library's
+  std::string geometry;
   std::string hidden = "64,64";
   std::string optimizer = "adam";
   std::string loss = "huber";
-  std::string nms = "local-max";
   std::string statistic = "model-changes";
   std::string checkpoints;  // empty: every 10 episodes and the last
   std::string radii = "0.1,0.2,0.3";
-  std::string geometry;
-  std::string out;
-  std::string format = "table";
-  std::string figure_format = "png,svg";
-  bool progress = false;
-  bool no_progress = false;
-  std::vector<std::string> argv;
+  std::string nms = "local-max";
+  OutputFlags output;
+
+  template <class V>
+  void visit(V& v) {
+    ContinuousExperimentConfig& c = config;
+    constexpr double unbounded = std::numeric_limits<double>::infinity();
+    v.integer("episodes", c.episodes, ParamRange::closed(1, 100'000), "episodes per run");
+    v.integer("runs", c.runs, ParamRange::closed(1, 10'000), "independent runs; run r uses seed + r");
+    v.seed("seed", c.seed, "base seed");
+    v.real("slip", c.env.slip, ParamRange::closed(0, 1), "probability p that an action fails");
+    v.integer("max-steps", c.max_steps, ParamRange::closed(1, 1'000'000), "time limit per episode (a truncation)");
+    v.text("geometry", geometry, "geometry JSON file (default: continuous-two-rooms-v1; format: docs/continuous.md)");
+    // DQN.
+    v.text("hidden", hidden, "hidden layer widths, comma-separated, each in [1, 4096]");
+    v.real("dropout", c.dqn.dropout, ParamRange::closed(0, 0.9), "dropout rate before the hidden and output layers");
+    v.real("input-dropout", c.dqn.input_dropout, ParamRange::closed(0, 0.9), "dropout rate before the first layer");
+    v.real("discount", c.dqn.discount, ParamRange::closed(0, 1), "gamma");
+    v.integer("n-step", c.dqn.n_step, ParamRange::closed(1, 100), "n of the n-step targets (1 = plain DQN)");
+    v.choice("optimizer", optimizer, {"adam", "sgd"}, "the optimiser");
+    v.real("learning-rate", c.dqn.optimizer.learning_rate, ParamRange::open_closed(0, 1), "optimiser step size");
+    v.choice("loss", loss, {"huber", "mse"}, "the TD loss");
+    v.integer("batch-size", c.dqn.batch_size, ParamRange::closed(1, 4096), "minibatch size");
+    v.integer("replay-capacity", c.dqn.replay_capacity, ParamRange::closed(1, 10'000'000), "replay buffer size");
+    v.integer("learning-starts", c.dqn.learning_starts, ParamRange::closed(1, 1'000'000'000),
+              "transitions before the first update");
+    v.integer("target-update-episodes", c.dqn.target_update_episodes, ParamRange::closed(1, 1'000'000),
+              "target network period in episodes");
+    v.real("epsilon", c.dqn.epsilon0, ParamRange::closed(0, 1), "initial epsilon");
+    v.real("epsilon-decay", c.dqn.epsilon_decay, ParamRange::closed(0, 1e3),
+           "epsilon(e) = max(min, epsilon exp(-decay e))");
+    v.real("min-epsilon", c.dqn.min_epsilon, ParamRange::closed(0, 1), "epsilon floor");
+    // Detector.
+    v.real("alpha", c.detector.alpha, ParamRange::open(0, unbounded), "free-energy alpha (eqs. 6-7)");
+    v.real("beta", c.detector.beta, ParamRange::open(0, unbounded), "free-energy beta (eqs. 6-8)");
+    v.real("aggregation-radius", c.detector.aggregation_radius, ParamRange::open(0, unbounded),
+           "L: neighbours within this distance");
+    v.integer("neighbours", c.detector.neighbours, ParamRange::closed(1, 256), "K sampled neighbour states");
+    v.real("count-radius", c.detector.count_radius, ParamRange::open(0, unbounded),
+           "replay counts within this distance of a neighbour");
+    v.integer("dropout-passes", c.detector.dropout_passes, ParamRange::closed(1, 4096),
+              "N Monte-Carlo dropout passes (eq. 15)");
+    v.choice("statistic", statistic, {"model-changes", "margin", "aliasing"},
+             "what the maps and shares measure: model-changes (Algorithm 2), or the free-energy variants' margin or "
+             "aliasing (docs/continuous.md)");
+    v.boolean("exclude-goal", c.exclude_goal,
+              "with a statistic: 0 within the aggregation radius of the goal once it is reached");
+    v.integer("min-visits", c.min_visits, ParamRange::closed(1, 1'000'000),
+              "with a statistic: evaluated states a bin needs before its mean counts");
+    // Scoring.
+    v.text("checkpoints", checkpoints,
+           "episodes with a heatmap and scores, increasing, each in [1, episodes] (default: every 10 and the last)");
+    v.real("bin-size", c.bin_size, ParamRange::open(0, unbounded), "heatmap bin side");
+    v.text("radii", radii, "doorway radii for the concentration measure, each > 0");
+    v.integer("nms-radius", c.postprocess.nms_radius, ParamRange::closed(0, 1000), "NMS radius in bins");
+    v.choice("nms", nms, {"local-max", "greedy"}, "local-max or greedy");
+    output.visit(v);
+  }
 };
 
 // Library parameter names use '_', flags use '-': report the flag the user typed.
@@ -307,13 +361,12 @@ figures::Figure learning_curve(const ContinuousReport& rep) {
   return figures::compose_grid(grid).front();
 }
 
-int run_continuous(ContinuousOptions& o, Streams& io) {
+int run_continuous(ContinuousOptions& o, Streams& io, const CLI::App&) {
   ContinuousExperimentConfig& c = o.config;
+  c.threads = o.output.threads;
   // Parse and validate everything before any work or output.
   try {
-    if (o.format != "table" && o.format != "json" && o.format != "csv")
-      throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json, csv)", o.format));
-    figures::parse_formats(o.figure_format);
+    figures::parse_formats(o.output.figure_format);
     c.dqn.hidden = parse_int_list("hidden", o.hidden, 1, 4096);
     c.dqn.optimizer.kind = parse_optimizer(o.optimizer);
     c.dqn.loss = parse_loss(o.loss);
@@ -343,25 +396,22 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   } catch (const ConfigError& e) {
     rethrow_as_flag(e);
   }
-  std::optional<OutputSet> output;  // the output folder is checked before any work
-  if (!o.out.empty()) output.emplace(o.out, &io.err);
-
-  ProgressBar bar(io.err, "continuous", progress_enabled(io.err, o.progress ? 1 : (o.no_progress ? -1 : 0)));
-  const ContinuousReport rep =
-      run_continuous_experiment(c, [&](long long done, long long total) { bar.update(done, total); });
-  bar.finish();
+  CommandRun command_run({"continuous", &o.output, false, false, {}, [] { return std::string(); }}, io);
+  const ContinuousReport rep = run_continuous_experiment(
+      c, [&](long long done, long long total) { command_run.progress().update(done, total); });
+  command_run.progress().finish();
   const nlohmann::json doc = report_json(rep);
 
   long long steps = 0;
   for (const ContinuousRunResult& run : rep.runs) steps += run.steps;
 
   int code = 0;
-  if (output) {
-    const std::vector<figures::Format> formats = figures::parse_formats(o.figure_format);
+  if (OutputSet* output = command_run.output()) {
+    const std::vector<figures::Format> formats = figures::parse_formats(o.output.figure_format);
     // Results first, figures after: a figure that cannot be drawn loses nothing else.
     output->write("continuous.json", doc.dump(1) + "\n");
     output->write("events.csv", events_csv(rep));
-    output->write("manifest.json", make_manifest("continuous", o.argv, full_config_json(c)).dump(1) + "\n");
+    output->write("manifest.json", make_manifest("continuous", io.argv, full_config_json(c)).dump(1) + "\n");
     figures::Grid grid;
     grid.panels.emplace_back();
     grid.max_columns = 4;
@@ -389,15 +439,14 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
           [&, page] { return pages[page]; }, formats);
     output->write_figure(
         "learning-curve", [&] { return learning_curve(rep); }, formats);
-    output->commit();
-    code = std::max(code, report_figure_failures(*output, io.err));
+    code = command_run.commit(nullptr, code);
   }
 
-  if (o.format == "json") {
+  if (o.output.format == "json") {
     io.out << doc.dump(1) << "\n";
     return code;
   }
-  if (o.format == "csv") {
+  if (o.output.format == "csv") {
     io.out << format_csv(concentration_rows(rep));
     return code;
   }
@@ -436,9 +485,9 @@ int run_continuous(ContinuousOptions& o, Streams& io) {
   io.out << format_table(lc);
   io.out << fmt::format("\n{} environment steps in {:.2f} s ({:.0f} steps/s including detection)\n", steps, rep.seconds,
                         rep.seconds > 0 ? static_cast<double>(steps) / rep.seconds : 0.0);
-  if (!o.out.empty())
+  if (!o.output.out.empty())
     io.out << fmt::format(
-        "wrote {}/continuous.json, manifest.json, events.csv, model-changes*.png, learning-curve.png\n", o.out);
+        "wrote {}/continuous.json, manifest.json, events.csv, model-changes*.png, learning-curve.png\n", o.output.out);
   return code;
 }
 
@@ -487,91 +536,9 @@ nlohmann::json geometry_to_json(const RoomsGeometry& g) {
 }
 
 Command make_continuous_command() {
-  return {
+  return listed_command<ContinuousOptions>(
       "continuous", "DQN + Monte-Carlo dropout on the continuous two rooms: model changes (Algorithm 2)",
-      [](CLI::App& sub, Streams& io) -> std::function<int()> {
-        auto o = std::make_shared<ContinuousOptions>();
-        ContinuousExperimentConfig& c = o->config;
-        sub.add_option("--episodes", c.episodes, "episodes per run, in [1, 100000]")->capture_default_str();
-        sub.add_option("--runs", c.runs, "independent runs; run r uses seed + r, in [1, 10000]")->capture_default_str();
-        sub.add_option("--seed", c.seed, "base seed")->capture_default_str();
-        sub.add_option("--slip", c.env.slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
-        sub.add_option("--max-steps", c.max_steps, "time limit per episode (a truncation), in [1, 10^6]")
-            ->capture_default_str();
-        sub.add_option("--geometry", o->geometry,
-                       "geometry JSON file (default: continuous-two-rooms-v1; format: docs/continuous.md)");
-        // DQN.
-        sub.add_option("--hidden", o->hidden, "hidden layer widths, comma-separated, each in [1, 4096]")
-            ->capture_default_str();
-        sub.add_option("--dropout", c.dqn.dropout, "dropout rate before the hidden and output layers, in [0, 0.9]")
-            ->capture_default_str();
-        sub.add_option("--input-dropout", c.dqn.input_dropout, "dropout rate before the first layer, in [0, 0.9]")
-            ->capture_default_str();
-        sub.add_option("--discount", c.dqn.discount, "gamma, in [0, 1]")->capture_default_str();
-        sub.add_option("--n-step", c.dqn.n_step, "n of the n-step targets (1 = plain DQN), in [1, 100]")
-            ->capture_default_str();
-        sub.add_option("--optimizer", o->optimizer, "adam or sgd")->capture_default_str();
-        sub.add_option("--learning-rate", c.dqn.optimizer.learning_rate, "optimiser step size, in (0, 1]")
-            ->capture_default_str();
-        sub.add_option("--loss", o->loss, "huber or mse")->capture_default_str();
-        sub.add_option("--batch-size", c.dqn.batch_size, "minibatch size, in [1, 4096]")->capture_default_str();
-        sub.add_option("--replay-capacity", c.dqn.replay_capacity, "replay buffer size, in [1, 10^7]")
-            ->capture_default_str();
-        sub.add_option("--learning-starts", c.dqn.learning_starts, "transitions before the first update, >= 1")
-            ->capture_default_str();
-        sub.add_option("--target-update-episodes", c.dqn.target_update_episodes,
-                       "target network period in episodes, >= 1")
-            ->capture_default_str();
-        sub.add_option("--epsilon", c.dqn.epsilon0, "initial epsilon, in [0, 1]")->capture_default_str();
-        sub.add_option("--epsilon-decay", c.dqn.epsilon_decay,
-                       "epsilon(e) = max(min, epsilon exp(-decay e)), decay >= 0")
-            ->capture_default_str();
-        sub.add_option("--min-epsilon", c.dqn.min_epsilon, "epsilon floor, in [0, 1]")->capture_default_str();
-        // Detector.
-        sub.add_option("--alpha", c.detector.alpha, "free-energy alpha (eqs. 6-7), > 0")->capture_default_str();
-        sub.add_option("--beta", c.detector.beta, "free-energy beta (eqs. 6-8), > 0")->capture_default_str();
-        sub.add_option("--aggregation-radius", c.detector.aggregation_radius, "L: neighbours within this distance, > 0")
-            ->capture_default_str();
-        sub.add_option("--neighbours", c.detector.neighbours, "K sampled neighbour states, in [1, 256]")
-            ->capture_default_str();
-        sub.add_option("--count-radius", c.detector.count_radius,
-                       "replay counts within this distance of a neighbour, > 0")
-            ->capture_default_str();
-        sub.add_option("--dropout-passes", c.detector.dropout_passes,
-                       "N Monte-Carlo dropout passes (eq. 15), in [1, 4096]")
-            ->capture_default_str();
-        sub.add_option("--statistic", o->statistic,
-                       "what the maps and shares measure: model-changes (Algorithm 2), or the free-energy variants' "
-                       "margin or aliasing (docs/continuous.md)")
-            ->capture_default_str();
-        sub.add_option("--exclude-goal", c.exclude_goal,
-                       "with a statistic: 0 within the aggregation radius of the goal once it is reached (true/false)")
-            ->capture_default_str();
-        sub.add_option("--min-visits", c.min_visits,
-                       "with a statistic: evaluated states a bin needs before its mean counts, in [1, 10^6]")
-            ->capture_default_str();
-        // Output.
-        sub.add_option(
-            "--checkpoints", o->checkpoints,
-            "episodes with a heatmap and scores, increasing, each in [1, episodes] (default: every 10 and the last)");
-        sub.add_option("--bin-size", c.bin_size, "heatmap bin side, > 0")->capture_default_str();
-        sub.add_option("--radii", o->radii, "doorway radii for the concentration measure, each > 0")
-            ->capture_default_str();
-        sub.add_option("--nms-radius", c.postprocess.nms_radius, "NMS radius in bins, >= 0")->capture_default_str();
-        sub.add_option("--nms", o->nms, "local-max or greedy")->capture_default_str();
-        sub.add_option("--out", o->out, "directory for result files (created; files are replaced atomically)");
-        sub.add_option("--format", o->format, "stdout format: table, json or csv")->capture_default_str();
-        sub.add_option("--figure-format", o->figure_format, "figure files: comma-separated png, svg, pdf")
-            ->capture_default_str();
-        sub.add_option("--threads", c.threads, "worker threads (0 = all cores); results do not depend on it")
-            ->capture_default_str();
-        sub.add_flag("--progress", o->progress, "always draw the progress bar on stderr");
-        sub.add_flag("--no-progress", o->no_progress, "never draw the progress bar");
-        return [o, &io]() {
-          o->argv = io.argv;
-          return run_continuous(*o, io);
-        };
-      }};
+      run_continuous);
 }
 
 }  // namespace subgoal::cli

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/command.hpp"
+#include "cli/command_run.hpp"
 #include "cli/common.hpp"
 #include "cli/figures.hpp"
 #include "cli/mpi.hpp"
@@ -28,11 +29,27 @@ struct DetectOptions {
   std::string map;
   std::string source = "free-energy";
   std::string transitions;
-  double slip = 0.33;
-  std::string states = "npy";
   bool allow_impossible_moves = false;
+  double slip = GridWorldConfig{}.slip;
+  std::string states = "npy";
   RunOptions run;
-  std::vector<std::string> argv;
+
+  template <class V>
+  void visit(V& v) {
+    v.text("env", env, "built-in environment or generated map name (see `subgoal list`)");
+    v.text("map", map, "map file (format: docs/map-format.md)");
+    v.text("source", source, "source name, or a comma-separated list, or all");
+    v.text("transitions", transitions,
+           "CSV transition log to replay instead of running the built-in agent (format: "
+           "docs/transitions-format.md); --env/--map give its geometry and ground truth");
+    v.flag("allow-impossible-moves", allow_impossible_moves,
+           "with --transitions: replay a log whose moves the map does not allow (counted in a note) instead of "
+           "refusing it");
+    v.real("slip", slip, ParamRange::closed(0, 1), "probability p that an action fails");
+    run.visit(v);
+    v.choice("states", states, {"npy", "json"},
+             "per-state arrays (scores, diagnostics, coordinates): npy (sidecar files) or json (inline)");
+  }
 };
 
 /// Every logged move must be one the map allows (a move through a wall or between non-neighbours
@@ -55,40 +72,19 @@ void check_logged_moves(const LoggedExperience& log, std::shared_ptr<const GridM
   err << "note: " << escape_for_message(log.source_name) << ": " << what << "; replayed as logged\n";
 }
 
-int run_detect(const DetectOptions& o, Streams& io) {
-  auto map = resolve_map(o.env, o.map);
-  const auto sources = expand_list("source", o.source, all_sources().names());
-  require_in_range("slip", o.slip, 0.0, 1.0);
-  SweepConfig config = make_sweep(o.run, {map}, sources, {o.slip});
-  if (o.states != "npy" && o.states != "json")
-    throw ConfigError("states", fmt::format("'{}' is not allowed (allowed: npy, json)", escape_for_message(o.states)));
-  const bool states_in_json = o.states == "json";
-  if (o.allow_impossible_moves && o.transitions.empty())
-    throw ConfigError("allow-impossible-moves", "applies to a replayed log only: give --transitions FILE");
-  // A replayed log's length, not episodes x cap, bounds what it shows the sources.
-  check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed,
-                         o.transitions.empty() ? &config.run : nullptr);
-  if (mpi::is_root()) note_fast_kernel_fallback(source_params_json(config.source_params), io.err);
-  std::optional<OutputSet> output;  // the output folder is checked before any work
-  const std::vector<figures::Format> figure_formats = figures::parse_formats(o.run.figure_format);
-  if (!o.transitions.empty() && mpi::distributed())
-    throw ConfigError("transitions", "--transitions replays one log in one process: run it without mpirun");
-  if (mpi::distributed()) config.validate();  // run_sweep's own check, before the ranks start work
-  // Only rank 0 writes (docs/mpi.md); then every rank has checked its input and the work starts.
-  if (!o.run.out.empty() && mpi::is_root()) output.emplace(o.run.out, &io.err);
-  mpi::all_ready([&] {
-    return nlohmann::json({{"config", sweep_to_json(config)}, {"version", library_version()}}).dump();
-  });
-
-  SweepResult result;
+/// Runs the detection: under mpirun this rank's share of the runs, a replayed log, or the
+/// built-in agent. Returns nothing on MPI ranks other than 0 (they end without output).
+std::optional<SweepResult> detect_runs(const DetectOptions& o, SweepConfig& config,
+                                       const std::shared_ptr<const GridMap>& map, CommandRun& run, Streams& io) {
   if (mpi::distributed()) {
     // Under mpirun: this rank's share of the runs, then every run on rank 0 (docs/mpi.md).
-    ProgressBar bar(io.err, "detect", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
     std::vector<RunResult> completed(sweep_task_count(config));
-    if (!mpi::distributed_sweep(config, completed, bar)) return 0;
-    result = score_sweep(config, std::move(completed));
-    bar.finish();
-  } else if (!o.transitions.empty()) {
+    if (!mpi::distributed_sweep(config, completed, run.progress())) return std::nullopt;
+    SweepResult result = score_sweep(config, std::move(completed));
+    run.progress().finish();
+    return result;
+  }
+  if (!o.transitions.empty()) {
     // Logged experience (docs/transitions-format.md) instead of the built-in agent: the sources
     // see a SARSA learner with this run's settings replayed on the log.
     if (config.runs != 1) throw ConfigError("runs", "--transitions replays one log: --runs must be 1");
@@ -96,31 +92,42 @@ int run_detect(const DetectOptions& o, Streams& io) {
     validate_transitions_file(log, map->num_states(), map->num_actions());
     check_logged_moves(log, map, o, io.err);
     config.run.episodes = std::max(1, count_episodes(log.columns()));
-    result = replay_detection(config, all_sources(), log.columns());
-  } else {
-    ProgressBar bar(io.err, "detect", progress_enabled(io.err, o.run.progress ? 1 : (o.run.no_progress ? -1 : 0)));
-    const long long total_episodes = static_cast<long long>(config.runs) * config.run.episodes;
-    result = run_sweep(config, all_sources(), [&](int done, int) {
-      bar.update(static_cast<long long>(done) * config.run.episodes, total_episodes);
-    });
-    bar.finish();
+    return replay_detection(config, all_sources(), log.columns());
   }
+  const long long total_episodes = static_cast<long long>(config.runs) * config.run.episodes;
+  SweepResult result = run_sweep(config, all_sources(), [&](int done, int) {
+    run.progress().update(static_cast<long long>(done) * config.run.episodes, total_episodes);
+  });
+  run.progress().finish();
+  return result;
+}
 
+/// result.json and the CSV rows of stdout: every run's subgoals and scores, and the summary.
+struct DetectDocument {
+  nlohmann::json config;  ///< the configuration that ran (a replay sets the episodes)
+  nlohmann::json doc;
+  std::vector<std::vector<std::string>> csv;
+};
+
+DetectDocument detect_document(const DetectOptions& o, const SweepConfig& config, const SweepResult& result,
+                               const GridMap& map) {
+  const std::vector<std::string>& sources = config.sources;
+  const bool states_in_json = o.states == "json";
   const TruthIndex truth(result.truths.front());
   const nlohmann::json config_json = sweep_to_json(config);  // after a replay set the episodes
   nlohmann::json doc = {{"command", "detect"}, {"config", config_json}};
   if (!o.transitions.empty()) doc["transitions"] = o.transitions;
   // Per-state arrays: inline with --states json, else in .npy sidecars (docs/result-format.md).
   const std::vector<std::string> source_stems = unique_file_stems(sources);
-  const auto n = static_cast<std::size_t>(map->num_states());
+  const auto n = static_cast<std::size_t>(map.num_states());
   if (states_in_json) {
     doc["coords"] = nlohmann::json::array();
-    for (StateId s = 0; s < map->num_states(); ++s) doc["coords"].push_back({map->cell(s).row, map->cell(s).col});
+    for (StateId s = 0; s < map.num_states(); ++s) doc["coords"].push_back({map.cell(s).row, map.cell(s).col});
   } else {
     doc["coords"] = {{"file", "coords.npy"}, {"dtype", "int32"}, {"shape", {n, 2}}, {"columns", {"row", "col"}}};
   }
   doc["ground_truth"] = nlohmann::json::array();
-  for (const auto& group : map->bottleneck_groups()) doc["ground_truth"].push_back(cells_json(*map, group));
+  for (const auto& group : map.bottleneck_groups()) doc["ground_truth"].push_back(cells_json(map, group));
   doc["runs"] = nlohmann::json::array();
   std::vector<std::vector<std::string>> csv = {
       {"source", "run", "seed", "tolerance", "detected", "correct", "precision", "recall", "f1", "path_recall"}};
@@ -129,7 +136,7 @@ int run_detect(const DetectOptions& o, Streams& io) {
     if (!states_in_json) point_at_state_sidecars(rj, run, sources, source_stems, "");
     for (std::size_t k = 0; k < sources.size(); ++k) {
       std::vector<Cell> cells;
-      for (StateId s : run.history[k].back().subgoals) cells.push_back(map->cell(s));
+      for (StateId s : run.history[k].back().subgoals) cells.push_back(map.cell(s));
       nlohmann::json metrics = nlohmann::json::object();
       for (int tol = 0; tol < 2; ++tol) {
         const DetectionScore sc = score_detection(cells, truth, tol);
@@ -148,124 +155,149 @@ int run_detect(const DetectOptions& o, Streams& io) {
   doc["summary"] = nlohmann::json::array();
   for (const MetricRow& row : result.metrics) doc["summary"].push_back(metric_json(config, row));
 
-  // Files: everything is computed; results first, then the sidecars and the figures, committed as a whole.
-  int code = 0;
-  if (output) {
-    output->write("result.json", doc.dump(1) + "\n");
-    output->write("manifest.json", make_manifest("detect", o.argv, config_json).dump(1) + "\n");
-    if (!states_in_json) {
-      output->write("coords.npy", coords_npy(*map));
-      std::vector<const RunResult*> runs;
-      for (const RunResult& run : result.runs) runs.push_back(&run);
-      for (const auto& [name, bytes] : state_sidecars(runs, source_stems, "")) output->write(name, bytes);
-    }
-    for (std::size_t k = 0; k < sources.size(); ++k) {
-      const RunResult& first = result.runs.front();
-      output->write_figure(
-          fmt::format("heatmap-{}", source_stems[k]),
-          [&] {
-            return score_map_figure(*map, first.final_scores[k], first.history[k].back().subgoals,
-                                    fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map->name(), o.slip,
-                                                config.run.episodes, first.seed),
-                                    true, 12.0, fmt::format("{} score", sources[k]));
-          },
-          figure_formats);
-      if (result.runs.size() > 1) {
-        output->write_figure(
-            fmt::format("heatmap-{}-mean", source_stems[k]),
-            [&] {
-              std::vector<double> mean(n, 0.0);
-              for (const RunResult& run : result.runs)
-                for (std::size_t s = 0; s < mean.size(); ++s)
-                  mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
-              return score_map_figure(
-                  *map, mean, {},
-                  fmt::format("{} on {}: mean score over {} runs", sources[k], map->name(), result.runs.size()), true,
-                  12.0, fmt::format("mean {} score", sources[k]));
-            },
-            figure_formats);
-      }
-    }
-    output->commit();
-    code = report_figure_failures(*output, io.err);
-  }
+  return {config_json, std::move(doc), std::move(csv)};
+}
 
-  if (o.run.format == "json") {
-    io.out << doc.dump(1) << "\n";
-    return code;
-  }
-  if (o.run.format == "csv") {
-    io.out << format_csv(csv);
-    return code;
+/// The result set: result.json, the manifest, the per-state sidecars and the heatmaps, committed as a whole.
+void write_detect_files(const DetectOptions& o, const SweepConfig& config, const SweepResult& result,
+                        const DetectDocument& d, const GridMap& map, OutputSet& out, const Streams& io) {
+  const std::vector<std::string>& sources = config.sources;
+  const bool states_in_json = o.states == "json";
+  const std::vector<std::string> source_stems = unique_file_stems(sources);
+  const auto n = static_cast<std::size_t>(map.num_states());
+  const std::vector<figures::Format> figure_formats = figures::parse_formats(o.run.output.figure_format);
+  // Everything is computed: results first, then the sidecars and the figures.
+  out.write("result.json", d.doc.dump(1) + "\n");
+  out.write("manifest.json", make_manifest("detect", io.argv, d.config).dump(1) + "\n");
+  if (!states_in_json) {
+    out.write("coords.npy", coords_npy(map));
+    std::vector<const RunResult*> runs;
+    for (const RunResult& run : result.runs) runs.push_back(&run);
+    for (const auto& [name, bytes] : state_sidecars(runs, source_stems, "")) out.write(name, bytes);
   }
   for (std::size_t k = 0; k < sources.size(); ++k) {
-    io.out << fmt::format("{} on {} (p = {}, {} episodes, {} run{}, seed {}, schedule {})\n", sources[k], map->name(),
-                          o.slip, config.run.episodes, config.runs, config.runs == 1 ? "" : "s", config.seed,
-                          o.run.schedule);
+    const RunResult& first = result.runs.front();
+    out.write_figure(
+        fmt::format("heatmap-{}", source_stems[k]),
+        [&] {
+          return score_map_figure(map, first.final_scores[k], first.history[k].back().subgoals,
+                                  fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map.name(), o.slip,
+                                              config.run.episodes, first.seed),
+                                  true, 12.0, fmt::format("{} score", sources[k]));
+        },
+        figure_formats);
+    if (result.runs.size() > 1) {
+      out.write_figure(
+          fmt::format("heatmap-{}-mean", source_stems[k]),
+          [&] {
+            std::vector<double> mean(n, 0.0);
+            for (const RunResult& run : result.runs)
+              for (std::size_t s = 0; s < mean.size(); ++s)
+                mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
+            return score_map_figure(
+                map, mean, {},
+                fmt::format("{} on {}: mean score over {} runs", sources[k], map.name(), result.runs.size()), true,
+                12.0, fmt::format("mean {} score", sources[k]));
+          },
+          figure_formats);
+    }
+  }
+}
+
+/// The console table per source: each run's subgoals and scores, the intervals, the evolution of run 0.
+void print_detect(const DetectOptions& o, const SweepConfig& config, const SweepResult& result, const DetectDocument& d,
+                  const GridMap& map, std::ostream& out) {
+  const std::vector<std::string>& sources = config.sources;
+  const bool states_in_json = o.states == "json";
+  const TruthIndex truth(result.truths.front());
+  if (o.run.output.format == "json") {
+    out << d.doc.dump(1) << "\n";
+    return;
+  }
+  if (o.run.output.format == "csv") {
+    out << format_csv(d.csv);
+    return;
+  }
+  for (std::size_t k = 0; k < sources.size(); ++k) {
+    out << fmt::format("{} on {} (p = {}, {} episodes, {} run{}, seed {}, schedule {})\n", sources[k], map.name(),
+                       o.slip, config.run.episodes, config.runs, config.runs == 1 ? "" : "s", config.seed,
+                       o.run.schedule);
     std::vector<std::vector<std::string>> rows = {{"run", "seed",
                                                    fmt::format("subgoals after episode {}", config.run.episodes), "P@0",
                                                    "R@0", "F1@0", "P@1", "R@1", "F1@1"}};
     for (const RunResult& run : result.runs) {
       std::vector<Cell> cells;
-      for (StateId s : run.history[k].back().subgoals) cells.push_back(map->cell(s));
+      for (StateId s : run.history[k].back().subgoals) cells.push_back(map.cell(s));
       const DetectionScore s0 = score_detection(cells, truth, 0), s1 = score_detection(cells, truth, 1);
       rows.push_back(
-          {std::to_string(run.run), std::to_string(run.seed), cells_text(*map, run.history[k].back().subgoals),
+          {std::to_string(run.run), std::to_string(run.seed), cells_text(map, run.history[k].back().subgoals),
            fmt::format("{:.2f}", s0.precision), fmt::format("{:.2f}", s0.recall), fmt::format("{:.2f}", s0.f1),
            fmt::format("{:.2f}", s1.precision), fmt::format("{:.2f}", s1.recall), fmt::format("{:.2f}", s1.f1)});
     }
-    io.out << format_table(rows);
+    out << format_table(rows);
     const MetricRow& m = result.metrics[k];
     if (config.runs > 1) {
-      io.out << fmt::format(
+      out << fmt::format(
           "mean [95% interval] over {} runs: precision@1 {}, recall@1 {}, F1@1 {}, F1@0 {}, doorway hit@1 {}\n",
           config.runs, interval_text(m.precision[1]), interval_text(m.recall[1]), interval_text(m.f1[1]),
           interval_text(m.f1[0]), interval_text(m.hit));
     }
-    io.out << fmt::format("detection latency (tolerance 1): {} (persistent in {:.0f}% of runs)\n",
-                          interval_text(m.latency, 1), 100.0 * m.latency_defined);
-    io.out << fmt::format("\nhow the subgoals evolved (run 0, seed {}):\n", result.runs.front().seed);
+    out << fmt::format("detection latency (tolerance 1): {} (persistent in {:.0f}% of runs)\n",
+                       interval_text(m.latency, 1), 100.0 * m.latency_defined);
+    out << fmt::format("\nhow the subgoals evolved (run 0, seed {}):\n", result.runs.front().seed);
     std::vector<std::vector<std::string>> evolution = {{"episode", "steps", "threshold", "subgoals"}};
     const RunResult& first = result.runs.front();
     for (std::size_t e = 0; e < first.history[k].size(); ++e) {
       const auto& h = first.history[k][e];
       evolution.push_back({std::to_string(e + 1), std::to_string(first.episodes[e].steps),
-                           h.threshold ? fmt::format("{:g}", *h.threshold) : "-", cells_text(*map, h.subgoals)});
+                           h.threshold ? fmt::format("{:g}", *h.threshold) : "-", cells_text(map, h.subgoals)});
     }
-    io.out << format_table(evolution) << "\n";
+    out << format_table(evolution) << "\n";
   }
-  if (!o.run.out.empty())
-    io.out << fmt::format("wrote {}/result.json, manifest.json, {}heatmaps\n", o.run.out,
-                          states_in_json ? "" : "per-state .npy files and ");
+  if (!o.run.output.out.empty())
+    out << fmt::format("wrote {}/result.json, manifest.json, {}heatmaps\n", o.run.output.out,
+                       states_in_json ? "" : "per-state .npy files and ");
+}
+
+int run_detect(const DetectOptions& o, Streams& io, const CLI::App&) {
+  auto map = resolve_map(o.env, o.map);
+  const auto sources = expand_list("source", o.source, all_sources().names());
+  SweepConfig config = make_sweep(o.run, {map}, sources, {o.slip});
+  if (o.allow_impossible_moves && o.transitions.empty())
+    throw ConfigError("allow-impossible-moves", "applies to a replayed log only: give --transitions FILE");
+  // A replayed log's length, not episodes x cap, bounds what it shows the sources.
+  check_source_selection(all_sources(), config.maps, config.sources, config.source_params, config.seed,
+                         o.transitions.empty() ? &config.run : nullptr);
+  if (mpi::is_root()) note_fast_kernel_fallback(source_params_json(config.source_params), io.err);
+  if (!o.transitions.empty() && mpi::distributed())
+    throw ConfigError("transitions", "--transitions replays one log in one process: run it without mpirun");
+  if (mpi::distributed()) config.validate();  // run_sweep's own check, before the ranks start work
+  CommandRun run({"detect",
+                  &o.run.output,
+                  false,
+                  false,
+                  {},
+                  [&] {
+                    return nlohmann::json({{"config", sweep_to_json(config)}, {"version", library_version()}}).dump();
+                  }},
+                 io);
+  const std::optional<SweepResult> result = detect_runs(o, config, map, run, io);
+  if (!result) return 0;
+  const DetectDocument document = detect_document(o, config, *result, *map);
+  int code = 0;
+  if (OutputSet* output = run.output()) {
+    write_detect_files(o, config, *result, document, *map, *output, io);
+    code = run.commit(nullptr, 0);
+  }
+  print_detect(o, config, *result, document, *map, io.out);
   return code;
 }
 
 }  // namespace
 
 Command make_detect_command() {
-  return {
-      "detect", "run subgoal sources on one environment and score them against its ground truth",
-      [](CLI::App& sub, Streams& io) -> std::function<int()> {
-        auto o = std::make_shared<DetectOptions>();
-        sub.add_option("--env", o->env, "built-in environment (see `subgoal list`)");
-        sub.add_option("--map", o->map, "map file (format: docs/map-format.md)");
-        sub.add_option("--source", o->source, "source name, or a comma-separated list, or all")->capture_default_str();
-        sub.add_option("--transitions", o->transitions,
-                       "CSV transition log to replay instead of running the built-in agent "
-                       "(format: docs/transitions-format.md); --env/--map give its geometry and ground truth");
-        sub.add_flag("--allow-impossible-moves", o->allow_impossible_moves,
-                     "with --transitions: replay a log whose moves the map does not allow (counted in a note) "
-                     "instead of refusing it");
-        sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
-        sub.add_option("--states", o->states,
-                       "per-state arrays (scores, diagnostics, coordinates): npy (sidecar files) or json (inline)")
-            ->capture_default_str();
-        add_run_options(sub, o->run);
-        return [o, &io]() {
-          o->argv = io.argv;
-          return run_detect(*o, io);
-        };
-      }};
+  return listed_command<DetectOptions>(
+      "detect", "run subgoal sources on one environment and score them against its ground truth", run_detect);
 }
 
 }  // namespace subgoal::cli

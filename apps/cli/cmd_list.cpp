@@ -1,6 +1,7 @@
 // `subgoal list`: the built-in environments, the generated map families (their name syntax), the
 // registered sources and the schedule presets;
-// `subgoal list --params SOURCE`: a source's parameter table (generated from its config's table).
+// `subgoal list --params SOURCE`: a source's parameter table (generated from its config's table);
+// `subgoal list --flags COMMAND`: a command's flag table (generated from its listing).
 #include <ostream>
 
 #include <fmt/format.h>
@@ -42,17 +43,47 @@ int list_parameters(const std::string& source, const std::string& format, Stream
   return 0;
 }
 
+/// `subgoal list --flags COMMAND`: the listing as text, JSON or Markdown (docs/commands.md embeds it).
+int list_flags(const std::string& name, const std::string& format, Streams& io) {
+  std::string names;
+  for (const Command& command : commands()) {
+    if (command.name == name && command.flags) {
+      const std::vector<FlagDescriptor> rows = command.flags();
+      if (format == "markdown")
+        io.out << flag_table_markdown(rows);
+      else if (format == "json")
+        io.out << flag_table_json(rows).dump(1) << "\n";
+      else
+        io.out << fmt::format("flags of subgoal {} (shown with their defaults):\n", name) << flag_table_text(rows);
+      return 0;
+    }
+    if (command.flags) names += (names.empty() ? "" : ", ") + command.name;
+  }
+  throw ConfigError("flags", fmt::format("'{}' is not a command with flags; choose one of: {}", name, names));
+}
+
 }  // namespace
 
 Command make_list_command() {
   return {
-      "list", "list built-in environments, generated map families, registered sources and schedule presets",
+      "list",
+      "list built-in environments, generated map families, registered sources and schedule presets",
       [](CLI::App& sub, Streams& io) -> std::function<int()> {
         auto format = std::make_shared<std::string>("table");
         auto params = std::make_shared<std::string>();
-        sub.add_option("--format", *format, "table or json (with --params also markdown)")->capture_default_str();
+        auto flags = std::make_shared<std::string>();
+        sub.add_option("--format", *format, "table or json (with --params or --flags also markdown)")
+            ->capture_default_str();
         sub.add_option("--params", *params, "list the parameters of this source (keys, defaults, ranges)");
-        return [format, params, &io]() {
+        sub.add_option("--flags", *flags, "list the flags of this command (defaults, ranges, meaning)");
+        return [format, params, flags, &io]() {
+          if (!params->empty() && !flags->empty())
+            throw ConfigError("flags", "--params and --flags list different tables: give one");
+          if (!flags->empty()) {
+            if (*format != "table" && *format != "json" && *format != "markdown")
+              throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json, markdown)", *format));
+            return list_flags(*flags, *format, io);
+          }
           if (!params->empty()) {
             if (*format != "table" && *format != "json" && *format != "markdown")
               throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json, markdown)", *format));
@@ -105,7 +136,9 @@ Command make_list_command() {
           }
           return 0;
         };
-      }};
+      },
+      {},
+      {}};
 }
 
 }  // namespace subgoal::cli

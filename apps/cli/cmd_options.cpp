@@ -12,9 +12,11 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli/command_run.hpp"
 #include "cli/common.hpp"
 #include "cli/output_set.hpp"
 #include "cli/result_json.hpp"
+#include "cli/run_options.hpp"
 #include "cli/validate.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/experiment.hpp"
@@ -44,21 +46,46 @@ struct OptionsCommandOptions {
   std::string env;
   std::string map;
   std::string source = "free-energy";
-  int episodes = 50;
+  int episodes = DetectionRunConfig{}.episodes;
   std::uint64_t seed = 1;
   std::string schedule = "default";
-  double discount = 0.9;
-  double slip = 0.33;
-  std::string construction = "sutton-1999";
-  std::string initiation = "region";
-  int k = 25;
-  std::string policy = "learned";
+  double discount = SarsaConfig{}.discount;
+  double slip = GridWorldConfig{}.slip;
+  std::string construction = std::string(option_construction_name(OptionBuildConfig{}.construction));
+  std::string initiation = std::string(initiation_kind_name(OptionBuildConfig{}.initiation));
+  int k = OptionBuildConfig{}.nearest_k;
+  std::string policy = std::string(policy_mode_name(DownstreamConfig{}.policy));
   std::vector<std::string> params;
-  std::string out;
-  std::string format = "table";
-  std::string figure_format = "png,svg";
   std::string check;  // --check FILE: validate an options file instead of a run
-  std::vector<std::string> argv;
+  OutputFlags output = [] {
+    OutputFlags flags;
+    flags.formats = {"table", "json"};
+    flags.threaded = false;
+    return flags;
+  }();
+
+  template <class V>
+  void visit(V& v) {
+    v.text("env", env, "built-in environment or generated map name (see `subgoal list`)");
+    v.text("map", map, "map file (format: docs/map-format.md)");
+    v.text("source", source,
+           "source names (comma-separated, or all); 'ground-truth' builds options from the map's bottlenecks");
+    v.integer("episodes", episodes, ParamRange::closed(1, 10'000'000), "detection episodes");
+    v.seed("seed", seed, "seed of the detection run");
+    v.choice("schedule", schedule, schedule_names(), "detection SARSA schedule preset");
+    v.real("discount", discount, ParamRange::closed(0, 1), "detection SARSA discount");
+    v.real("slip", slip, ParamRange::closed(0, 1), "probability p that an action fails");
+    v.choice("construction", construction, {"sutton-1999", "goal-excluding"},
+             "option construction: sutton-1999 (options ignore the goal) or goal-excluding");
+    v.choice("initiation", initiation, {"region", "nearest"}, "initiation sets: region or nearest");
+    v.integer("k", k, ParamRange::closed(1, 100'000), "k of --initiation nearest");
+    v.choice("option-policy", policy, {"learned", "planned"}, "learned (from the run's experience) or planned (exact)");
+    v.texts("param", params,
+            "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable; the keys: subgoal list "
+            "--params SOURCE");
+    v.text("check", check, "validate an options file (docs/options-format.md) and print what it holds; no run");
+    output.visit(v);  // --out is required for a run
+  }
 };
 
 /// One option on its map: the initiation set outlined, the value of the option's own policy
@@ -120,71 +147,78 @@ int check_option_file(const std::string& path, Streams& io) {
   return 0;
 }
 
-int run_options(const OptionsCommandOptions& o, Streams& io) {
-  if (!o.check.empty()) {
-    if (!o.out.empty()) throw ConfigError("check", "--check validates a file and writes nothing: drop --out");
-    return check_option_file(o.check, io);
-  }
-  // Everything is parsed and checked before any work or output.
-  const auto map = resolve_map(o.env, o.map);
+/// A parsed and checked `options` run.
+struct OptionsPlan {
+  std::shared_ptr<const GridMap> map;
+  std::vector<std::string> labels;   ///< the option sets: sources and possibly the ground truth
+  std::vector<std::string> sources;  ///< the labels that are sources
+  std::vector<figures::Format> figure_formats;
+  DetectionRunConfig detection;
+  GridWorldConfig world;
+  OptionBuildConfig build;
+  PolicyMode policy = PolicyMode::learned;
+  OptionPolicyConfig policy_config;
+  SourceParams params;
+};
+
+OptionsPlan plan_options(const OptionsCommandOptions& o) {
+  OptionsPlan plan;
+  plan.map = resolve_map(o.env, o.map);
   std::vector<std::string> allowed = options_detail::registered_sources();
   allowed.emplace_back(oracle_label);
-  const std::vector<std::string> labels = expand_list("source", o.source, allowed);
-  std::vector<std::string> sources;
-  for (const std::string& label : labels)
-    if (label != oracle_label) sources.push_back(label);
-  if (o.out.empty()) throw ConfigError("out", "an output directory is required: --out DIR");
-  if (o.format != "table" && o.format != "json")
-    throw ConfigError("format", fmt::format("'{}' is not allowed (allowed: table, json)", o.format));
-  const std::vector<figures::Format> figure_formats = figures::parse_formats(o.figure_format);
-  DetectionRunConfig detection;
-  detection.episodes = o.episodes;
-  detection.sarsa.discount = o.discount;
-  detection.sarsa.schedule = Schedule::preset(o.schedule);
-  detection.validate();
-  GridWorldConfig world;
-  world.slip = o.slip;
-  world.validate();
-  OptionBuildConfig build;
-  build.construction = parse_option_construction(o.construction);
-  build.initiation = parse_initiation_kind(o.initiation);
-  build.nearest_k = o.k;
-  build.validate();
-  const PolicyMode policy = parse_policy_mode(o.policy);
-  const OptionPolicyConfig policy_config;
-  const auto params = options_detail::source_params(o.params, sources);
-  note_fast_kernel_fallback(source_params_json(params), io.err);
-  OutputSet output(o.out, &io.err);  // the output folder is checked before any work
+  plan.labels = expand_list("source", o.source, allowed);
+  for (const std::string& label : plan.labels)
+    if (label != oracle_label) plan.sources.push_back(label);
+  if (o.output.out.empty()) throw ConfigError("out", "an output directory is required: --out DIR");
+  plan.figure_formats = figures::parse_formats(o.output.figure_format);
+  plan.detection.episodes = o.episodes;
+  plan.detection.sarsa.discount = o.discount;
+  plan.detection.sarsa.schedule = Schedule::preset(o.schedule);
+  plan.detection.validate();
+  plan.world.slip = o.slip;
+  plan.world.validate();
+  plan.build.construction = parse_option_construction(o.construction);
+  plan.build.initiation = parse_initiation_kind(o.initiation);
+  plan.build.nearest_k = o.k;
+  plan.build.validate();
+  plan.policy = parse_policy_mode(o.policy);
+  plan.params = options_detail::source_params(o.params, plan.sources);
+  return plan;
+}
 
-  const GridWorld env(map, world);
+/// One option set: from a source's subgoals (or the ground truth), with each option's values.
+struct Built {
+  std::string label;
+  SubgoalList subgoals;
+  BuiltOptions options;
+  std::vector<std::vector<double>> values;   // per subgoal option: value of its own policy
+  std::vector<std::vector<double>> optimum;  // per subgoal option: planned value
+  std::vector<std::vector<double>> greedy;   // per subgoal option: the values its policy is greedy on
+};
+
+/// The detection run, then an option set per label with its policies learned or planned.
+std::vector<Built> build_option_sets(const OptionsPlan& plan, const GridWorld& env, std::uint64_t seed) {
+  const GridMap* map = plan.map.get();
+  const std::vector<std::string>& sources = plan.sources;
   ExperienceRecorder recorder(env.num_states());
   TransitionObserver* observers[] = {&recorder};
   const NamedDetectionRun detected =
-      run_named_detection(env, all_sources(), sources, params, detection, o.seed, observers);
-
-  struct Built {
-    std::string label;
-    SubgoalList subgoals;
-    BuiltOptions options;
-    std::vector<std::vector<double>> values;   // per subgoal option: value of its own policy
-    std::vector<std::vector<double>> optimum;  // per subgoal option: planned value
-    std::vector<std::vector<double>> greedy;   // per subgoal option: the values its policy is greedy on
-  };
+      run_named_detection(env, all_sources(), sources, plan.params, plan.detection, seed, observers);
   std::vector<Built> all;
-  for (const std::string& label : labels) {
-    Built b{label, {}, build_options({}, recorder.counts(), map->goal(), env.num_actions(), build), {}, {}, {}};
+  for (const std::string& label : plan.labels) {
+    Built b{label, {}, build_options({}, recorder.counts(), map->goal(), env.num_actions(), plan.build), {}, {}, {}};
     if (label == oracle_label) {
       b.subgoals = oracle_subgoals(env);
     } else {
       const auto it = std::find(sources.begin(), sources.end(), label);
       b.subgoals = detected.sources[static_cast<std::size_t>(it - sources.begin())]->subgoals();
     }
-    b.options = build_options(b.subgoals, recorder.counts(), map->goal(), env.num_actions(), build);
+    b.options = build_options(b.subgoals, recorder.counts(), map->goal(), env.num_actions(), plan.build);
     OptionSet planned = b.options.options;
-    b.optimum = plan_option_policies(env, planned, policy_config);
-    if (policy == PolicyMode::learned) {
+    b.optimum = plan_option_policies(env, planned, plan.policy_config);
+    if (plan.policy == PolicyMode::learned) {
       const OptionPolicyLearner learned =
-          learn_option_policies(b.options.options, recorder.transitions(), policy_config);
+          learn_option_policies(b.options.options, recorder.transitions(), plan.policy_config);
       for (OptionId id = env.num_actions(); id < b.options.options.size(); ++id) {
         std::vector<double> v(static_cast<std::size_t>(env.num_states()));
         for (StateId s = 0; s < env.num_states(); ++s) {
@@ -199,59 +233,81 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
       b.greedy = b.optimum;
     }
     for (OptionId id = env.num_actions(); id < b.options.options.size(); ++id)
-      b.values.push_back(option_policy_values(env, b.options.options[id], policy_config));
+      b.values.push_back(option_policy_values(env, b.options.options[id], plan.policy_config));
     all.push_back(std::move(b));
   }
+  return all;
+}
 
-  // Outputs: everything is computed; now write, each file atomically.
-  nlohmann::json config = {{"env", map->name()},
-                           {"map_text", map->to_text()},
-                           {"sources", labels},
-                           {"source_params", nlohmann::json::object()},
-                           {"episodes", o.episodes},
+/// The run's configuration (options.json and the manifest).
+nlohmann::json options_config_json(const OptionsPlan& plan, const OptionsCommandOptions& o) {
+  nlohmann::json config = {{"env", plan.map->name()},
+                           {"map_text", plan.map->to_text()},
+                           {"sources", plan.labels},
+                           {"source_params", source_params_json(plan.params)},
+                           {"episodes", plan.detection.episodes},
                            {"seed", o.seed},
                            {"schedule", o.schedule},
-                           {"discount", o.discount},
-                           {"slip", o.slip},
-                           {"construction", o.construction},
-                           {"initiation", o.initiation},
-                           {"k", o.k},
-                           {"option_policy", o.policy},
-                           {"option_discount", policy_config.discount},
-                           {"option_learning_rate", policy_config.learning_rate},
-                           {"replay_passes", policy_config.replay_passes}};
-  config["source_params"] = source_params_json(params);
-  nlohmann::json summary = nlohmann::json::array();
+                           {"discount", plan.detection.sarsa.discount},
+                           {"slip", plan.world.slip},
+                           {"construction", std::string(option_construction_name(plan.build.construction))},
+                           {"initiation", std::string(initiation_kind_name(plan.build.initiation))},
+                           {"k", plan.build.nearest_k},
+                           {"option_policy", std::string(policy_mode_name(plan.policy))},
+                           {"option_discount", plan.policy_config.discount},
+                           {"option_learning_rate", plan.policy_config.learning_rate},
+                           {"replay_passes", plan.policy_config.replay_passes}};
+  return config;
+}
+
+/// The self-contained export of one option set (docs/options-format.md): the dynamics, the source
+/// and the settings.
+OptionExportInfo export_info(const OptionsPlan& plan, const OptionsCommandOptions& o, const Built& b) {
+  OptionExportInfo info;
+  info.slip = o.slip;
+  info.provenance.producer = "subgoal options";
+  info.provenance.name = b.label;
+  if (const auto p = plan.params.find(b.label); p != plan.params.end()) info.provenance.parameters = p->second;
+  const OptionPolicyConfig& policy_config = plan.policy_config;
+  info.provenance.settings = {{"episodes", std::to_string(o.episodes)},
+                              {"seed", std::to_string(o.seed)},
+                              {"schedule", o.schedule},
+                              {"discount", fmt::format("{}", o.discount)},
+                              {"construction", o.construction},
+                              {"initiation", o.initiation},
+                              {"k", std::to_string(o.k)},
+                              {"option_policy", o.policy},
+                              {"option_discount", fmt::format("{}", policy_config.discount)},
+                              {"option_learning_rate", fmt::format("{}", policy_config.learning_rate)},
+                              {"replay_passes", std::to_string(policy_config.replay_passes)}};
+  info.values = b.greedy;
+  return info;
+}
+
+/// What the export reports: options.json's per-source summary, the console rows, the figures to draw.
+struct OptionsSummary {
+  nlohmann::json sources = nlohmann::json::array();
+  std::vector<std::vector<std::string>> rows;
   std::vector<std::pair<std::string, std::function<figures::Figure()>>> drawings;  // drawn after the results
-  std::vector<std::vector<std::string>> rows = {{"source", "subgoals", "options", "skipped (goal)",
-                                                 "skipped (unreached)", "mean |I|", "policy value vs planned",
-                                                 "min reach (slip 0)", fmt::format("min reach (slip {})", o.slip)}};
-  // Reach rates (share of starts that end at the subgoal, exact on the model) at slip 0 and at
-  // the run's slip.
-  GridWorldConfig slip_free = world;
+};
+
+/// Writes each option set's file and summarises it: sizes, policy values against the planned
+/// optimum, and reach rates (share of starts that end at the subgoal, exact on the model) at slip 0
+/// and at the run's slip.
+OptionsSummary export_option_sets(const OptionsPlan& plan, const OptionsCommandOptions& o, const GridWorld& env,
+                                  const std::vector<Built>& all, OutputSet& output) {
+  const std::shared_ptr<const GridMap>& map = plan.map;
+  OptionsSummary out;
+  out.rows = {{"source", "subgoals", "options", "skipped (goal)", "skipped (unreached)", "mean |I|",
+               "policy value vs planned", "min reach (slip 0)", fmt::format("min reach (slip {})", o.slip)}};
+  GridWorldConfig slip_free = plan.world;
   slip_free.slip = 0.0;
   const GridWorld env_slip_free(map, slip_free);
+  const bool has_png = std::find(plan.figure_formats.begin(), plan.figure_formats.end(), figures::Format::png) !=
+                       plan.figure_formats.end();
   for (const Built& b : all) {
     const OptionSet& set = b.options.options;
-    // The self-contained export (docs/options-format.md): the dynamics, the source and the settings.
-    OptionExportInfo info;
-    info.slip = o.slip;
-    info.provenance.producer = "subgoal options";
-    info.provenance.name = b.label;
-    if (const auto p = params.find(b.label); p != params.end()) info.provenance.parameters = p->second;
-    info.provenance.settings = {{"episodes", std::to_string(o.episodes)},
-                                {"seed", std::to_string(o.seed)},
-                                {"schedule", o.schedule},
-                                {"discount", fmt::format("{}", o.discount)},
-                                {"construction", o.construction},
-                                {"initiation", o.initiation},
-                                {"k", std::to_string(o.k)},
-                                {"option_policy", o.policy},
-                                {"option_discount", fmt::format("{}", policy_config.discount)},
-                                {"option_learning_rate", fmt::format("{}", policy_config.learning_rate)},
-                                {"replay_passes", std::to_string(policy_config.replay_passes)}};
-    info.values = b.greedy;
-    save_options(output.path(fmt::format("options-{}.json", b.label)), set, *map, info);
+    save_options(output.path(fmt::format("options-{}.json", b.label)), set, *map, export_info(plan, o, b));
     output.make_folder(b.label);
     double size = 0.0, ratio = 0.0;
     double min_reach_slip_free = 1.0, min_reach = 1.0;
@@ -274,97 +330,79 @@ int run_options(const OptionsCommandOptions& o, Streams& io) {
       min_reach = std::min(min_reach, reach);
       const Cell g = map->cell(option.subgoal());
       const std::string stem = fmt::format("{}/option-{}-r{}c{}", b.label, i, g.row, g.col);
-      const bool has_png =
-          std::find(figure_formats.begin(), figure_formats.end(), figures::Format::png) != figure_formats.end();
-      const std::string png = has_png ? stem + ".png" : std::string();
-      drawings.push_back({stem, [&map, &option, &b, i, g] {
-                            return render_option(*map, option, b.values[i],
-                                                 fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row, g.col,
-                                                             option.initiation_set().size()));
-                          }});
+      out.drawings.push_back({stem, [&map, &option, &b, i, g] {
+                                return render_option(*map, option, b.values[i],
+                                                     fmt::format("{}: option to ({},{}), |I| = {}", b.label, g.row,
+                                                                 g.col, option.initiation_set().size()));
+                              }});
       list.push_back({{"name", option.name()},
                       {"subgoal", {g.row, g.col}},
                       {"initiation_size", option.initiation_set().size()},
                       {"value_vs_planned", option_ratio},
                       {"reach_rate_slip0", reach_slip_free},
                       {"reach_rate", reach},
-                      {"png", png}});
+                      {"png", has_png ? stem + ".png" : std::string()}});
     }
-    summary.push_back({{"source", b.label},
-                       {"subgoals", cells_json(*map, b.subgoals)},
-                       {"built", cells_json(*map, b.options.built)},
-                       {"skipped_goal", cells_json(*map, b.options.skipped_goal)},
-                       {"skipped_unreached", cells_json(*map, b.options.skipped_empty)},
-                       {"file", fmt::format("options-{}.json", b.label)},
-                       {"options", list}});
-    rows.push_back({b.label, std::to_string(b.subgoals.size()), std::to_string(counted),
-                    std::to_string(b.options.skipped_goal.size()), std::to_string(b.options.skipped_empty.size()),
-                    counted ? fmt::format("{:.1f}", size / counted) : "-",
-                    counted ? fmt::format("{:.0f}%", 100.0 * ratio / counted) : "-",
-                    counted ? fmt::format("{:.1f}%", 100.0 * min_reach_slip_free) : "-",
-                    counted ? fmt::format("{:.1f}%", 100.0 * min_reach) : "-"});
+    out.sources.push_back({{"source", b.label},
+                           {"subgoals", cells_json(*map, b.subgoals)},
+                           {"built", cells_json(*map, b.options.built)},
+                           {"skipped_goal", cells_json(*map, b.options.skipped_goal)},
+                           {"skipped_unreached", cells_json(*map, b.options.skipped_empty)},
+                           {"file", fmt::format("options-{}.json", b.label)},
+                           {"options", list}});
+    out.rows.push_back({b.label, std::to_string(b.subgoals.size()), std::to_string(counted),
+                        std::to_string(b.options.skipped_goal.size()), std::to_string(b.options.skipped_empty.size()),
+                        counted ? fmt::format("{:.1f}", size / counted) : "-",
+                        counted ? fmt::format("{:.0f}%", 100.0 * ratio / counted) : "-",
+                        counted ? fmt::format("{:.1f}%", 100.0 * min_reach_slip_free) : "-",
+                        counted ? fmt::format("{:.1f}%", 100.0 * min_reach) : "-"});
   }
-  const nlohmann::json doc = {{"command", "options"}, {"config", config}, {"sources", summary}};
-  output.write("options.json", doc.dump(1) + "\n");
-  output.write("manifest.json", make_manifest("options", o.argv, config).dump(1) + "\n");
-  // Figures after the results, so a figure that cannot be drawn loses nothing else.
-  for (const auto& [stem, draw] : drawings) output.write_figure(stem, draw, figure_formats);
-  output.commit();
-  const int code = report_figure_failures(output, io.err);
+  return out;
+}
 
-  if (o.format == "json") {
+int run_options(const OptionsCommandOptions& o, Streams& io, const CLI::App&) {
+  if (!o.check.empty()) {
+    if (!o.output.out.empty()) throw ConfigError("check", "--check validates a file and writes nothing: drop --out");
+    return check_option_file(o.check, io);
+  }
+  // Everything is parsed and checked before any work or output.
+  const OptionsPlan plan = plan_options(o);
+  note_fast_kernel_fallback(source_params_json(plan.params), io.err);
+  CommandRun run({"options", &o.output, false, false, {}, [] { return std::string(); }}, io);
+  OutputSet& output = *run.output();
+  const GridWorld env(plan.map, plan.world);
+  const std::vector<Built> all = build_option_sets(plan, env, o.seed);
+
+  // Outputs: everything is computed; now write, each file atomically.
+  const nlohmann::json config = options_config_json(plan, o);
+  OptionsSummary summary = export_option_sets(plan, o, env, all, output);
+  const nlohmann::json doc = {{"command", "options"}, {"config", config}, {"sources", summary.sources}};
+  output.write("options.json", doc.dump(1) + "\n");
+  output.write("manifest.json", make_manifest("options", io.argv, config).dump(1) + "\n");
+  // Figures after the results, so a figure that cannot be drawn loses nothing else.
+  for (const auto& [stem, draw] : summary.drawings) output.write_figure(stem, draw, plan.figure_formats);
+  const int code = run.commit(nullptr, 0);
+
+  if (o.output.format == "json") {
     io.out << doc.dump(1) << "\n";
     return code;
   }
   io.out << fmt::format(
       "options on {} after {} detection episodes (seed {}, p = {}, construction {}, initiation {}, policies {})\n",
-      map->name(), o.episodes, o.seed, o.slip, o.construction, o.initiation, o.policy);
-  io.out << format_table(rows);
+      plan.map->name(), o.episodes, o.seed, o.slip, o.construction, o.initiation, o.policy);
+  io.out << format_table(summary.rows);
   io.out << fmt::format(
-      "wrote {}/options-<source>.json, one figure per option in {}/<source>/, options.json, manifest.json\n", o.out,
-      o.out);
+      "wrote {}/options-<source>.json, one figure per option in {}/<source>/, options.json, manifest.json\n",
+      o.output.out, o.output.out);
   return code;
 }
 
 }  // namespace
 
 Command make_options_command() {
-  return {"options", "detect subgoals, build options from them and export the options (JSON + PNG per option)",
-          [](CLI::App& sub, Streams& io) -> std::function<int()> {
-            auto o = std::make_shared<OptionsCommandOptions>();
-            sub.add_option("--env", o->env, "built-in environment (see `subgoal list`)");
-            sub.add_option("--map", o->map, "map file (format: docs/map-format.md)");
-            sub.add_option(
-                   "--source", o->source,
-                   "source names (comma-separated, or all); 'ground-truth' builds options from the map's bottlenecks")
-                ->capture_default_str();
-            sub.add_option("--episodes", o->episodes, "detection episodes (>= 1)")->capture_default_str();
-            sub.add_option("--seed", o->seed, "seed of the detection run")->capture_default_str();
-            sub.add_option("--schedule", o->schedule, "detection SARSA schedule preset: default or paper-literal")
-                ->capture_default_str();
-            sub.add_option("--discount", o->discount, "detection SARSA discount, in [0, 1]")->capture_default_str();
-            sub.add_option("--slip", o->slip, "probability p that an action fails, in [0, 1]")->capture_default_str();
-            sub.add_option("--construction", o->construction,
-                           "option construction: sutton-1999 (options ignore the goal) or goal-excluding")
-                ->capture_default_str();
-            sub.add_option("--initiation", o->initiation, "initiation sets: region or nearest")->capture_default_str();
-            sub.add_option("--k", o->k, "k of --initiation nearest, in [1, 100000]")->capture_default_str();
-            sub.add_option("--option-policy", o->policy, "learned (from the run's experience) or planned (exact)")
-                ->capture_default_str();
-            sub.add_option("--param", o->params,
-                           "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable; the keys: "
-                           "subgoal list --params SOURCE");
-            sub.add_option("--out", o->out, "output directory (required; created)");
-            sub.add_option("--format", o->format, "stdout format: table or json")->capture_default_str();
-            sub.add_option("--figure-format", o->figure_format, "figure files: comma-separated png, svg, pdf")
-                ->capture_default_str();
-            sub.add_option("--check", o->check,
-                           "validate an options file (docs/options-format.md) and print what it holds; no run");
-            return [o, &io]() {
-              o->argv = io.argv;
-              return run_options(*o, io);
-            };
-          }};
+  return listed_command<OptionsCommandOptions>(
+      "options", "detect subgoals, build options from them and export the options (JSON + PNG per option)",
+      run_options);
 }
 
 }  // namespace subgoal::cli

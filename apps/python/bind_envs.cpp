@@ -27,9 +27,8 @@ py::list groups_of(const GridMap& map) {
   return groups;
 }
 
-}  // namespace
-
-void bind_envs(py::module_& m) {
+/// The generator, maps and their loading.
+void bind_maps(py::module_& m) {
   py::class_<Rng>(m, "Rng", "The library's reference generator (xoshiro256** seeded through splitmix64).")
       .def(py::init([](long long seed) {
              if (seed < 0) throw py::value_error("seed: must be >= 0");
@@ -103,7 +102,10 @@ void bind_envs(py::module_& m) {
         return rooms;
       },
       "The built-in rooms as (versioned name, alias, summary).");
+}
 
+/// `subgoal.GridEnv`: the library's grid world, stepped from Python.
+void bind_grid_env(py::module_& m) {
   py::class_<GridEnv>(m, "GridEnv",
                       R"doc(A grid world with Gymnasium's API: reset(seed=None, options=None) -> (obs, info),
 step(action) -> (obs, reward, terminated, truncated, info). Observations are state ids.
@@ -178,6 +180,13 @@ cap (100 when it has none, as `subgoal detect`), 0 = none. An env never seeded u
           },
           py::arg("state"), py::arg("action"),
           "Gymnasium's P[s][a]: a list of (probability, next_state, reward, terminated).");
+}
+
+}  // namespace
+
+void bind_envs(py::module_& m) {
+  bind_maps(m);
+  bind_grid_env(m);
 }
 
 }  // namespace subgoal::python

@@ -100,9 +100,8 @@ OptionPolicyConfig policy_config(double discount, double learning_rate, int repl
   return c;
 }
 
-}  // namespace
-
-void bind_options(py::module_& m) {
+/// The options themselves: transition counts, an option, an option set.
+void bind_option_types(py::module_& m) {
   // The library's one observed-transition graph (C++ TransitionCounts), named for what Python users build.
   py::class_<TransitionCounts>(
       m, "TransitionGraph",
@@ -216,7 +215,9 @@ As callables: can_start(s), termination(s), policy(s), act(s, rng), terminates(s
           py::arg("state"), py::arg("rng"), "Draws whether the option ends on arriving in s.")
       .def("__repr__",
            [](const Option& o) { return fmt::format("<Option {} |I|={}>", o.name(), o.initiation_set().size()); });
+}
 
+void bind_option_set(py::module_& m) {
   py::class_<OptionSet>(m, "OptionSet", "Primitives (ids 0..num_actions-1) then the subgoal options.")
       .def(py::init<int, int>(), py::arg("num_states"), py::arg("num_actions"))
       .def("add", &OptionSet::add, py::arg("option"), "Appends an option; returns its id.")
@@ -277,7 +278,10 @@ As callables: can_start(s), termination(s), policy(s), act(s, rng), terminates(s
           },
           py::arg("path"), py::arg("map") = py::none())
       .def("__eq__", [](const OptionSet& a, const OptionSet& b) { return a == b; });
+}
 
+/// Building options from subgoals, their policies, the file format.
+void bind_option_building(py::module_& m) {
   m.def(
       "load_options",
       [](const std::string& path, const py::object& map) {
@@ -410,7 +414,10 @@ uniform: plan_option_policies or learn_option_policies set them.)doc");
       py::arg("env"), py::arg("options"), py::arg("kind"), py::arg("episodes"), py::arg("seed"), py::arg("max_steps"),
       py::arg("discount") = 0.9,
       "Test helper: the library's C++ loop (run_episode, one generator) with an OptionLearner; returns Q.");
+}
 
+/// The learners over primitives and options.
+void bind_option_learner(py::module_& m) {
   py::class_<OptionLearner>(m, "OptionLearner", R"doc(The library's learners over primitives + options.
 
 OptionLearner(options, kind='intra-option-sarsa', discount=0.9, schedule='default', epsilon=None,
@@ -525,6 +532,15 @@ episode terminated), terminated / truncated = the wrapper's flags. See subgoal.r
       .def_property_readonly("epsilon", &OptionLearner::epsilon)
       .def_property_readonly("episode", &OptionLearner::episode)
       .def_property_readonly("option_starts", [](const OptionLearner& l) { return to_numpy(l.option_starts()); });
+}
+
+}  // namespace
+
+void bind_options(py::module_& m) {
+  bind_option_types(m);
+  bind_option_set(m);
+  bind_option_building(m);
+  bind_option_learner(m);
 }
 
 }  // namespace subgoal::python

@@ -338,24 +338,8 @@ py::list bench_replay(const py::object& map, const std::vector<std::string>& nam
   return seconds;
 }
 
-}  // namespace
-
-void bind_sources(py::module_& m) {
-  m.def(
-      "registered_sources",
-      [] {
-        py::list out;
-        for (const SourceInfo& e : registry().entries()) out.append(py::make_tuple(e.name, e.summary));
-        return out;
-      },
-      "Every registered source as (name, one-line summary).");
-  m.def("fast_kernel_available", &fast_kernel_available,
-        "Whether kernel='fast' of the free-energy sources runs the fast kernel here (AVX2 + FMA, and "
-        "SUBGOAL_FAST_KERNEL is not 'off'); when False, it runs the exact kernel.");
-
-  py::class_<Columns>(m, "_Columns")
-      .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>());
-
+/// `subgoal.Source`: a registered source fed with the caller's own experience.
+void bind_source_class(py::module_& m) {
   py::class_<PySource>(m, "Source", R"doc(A registered subgoal source fed with your own experience.
 
 Source(name, map, params=None, seed=0, q='sarsa', discount=0.9, schedule='default', epsilon=None,
@@ -427,7 +411,10 @@ and column); the GIL is released while it runs.)doc")
       .def_property_readonly("grid_map", &PySource::grid_map, "The GridMap, or None for a state-graph env.")
       .def_property_readonly("edges", &PySource::edges,
                              "A state-graph env's edges (E, 2) int64 (each once, u < v), or None on a grid map.");
+}
 
+/// The module functions that run sources: detection runs, replays and scores.
+void bind_source_functions(py::module_& m) {
   m.def(
       "record_sarsa_experience",
       [](const py::object& map, double slip, int episodes, long long seed, int max_steps, const std::string& start,
@@ -491,6 +478,28 @@ and column); the GIL is released while it runs.)doc")
          long long seed) { return bench_replay(map, names, columns, repeats, seed, SarsaConfig{}); },
       py::arg("map"), py::arg("names"), py::arg("columns"), py::arg("repeats"), py::arg("seed") = 0,
       "Benchmark helper: seconds per repeat of the C++ batch replay of the same log, no Python in the loop.");
+}
+
+}  // namespace
+
+void bind_sources(py::module_& m) {
+  m.def(
+      "registered_sources",
+      [] {
+        py::list out;
+        for (const SourceInfo& e : registry().entries()) out.append(py::make_tuple(e.name, e.summary));
+        return out;
+      },
+      "Every registered source as (name, one-line summary).");
+  m.def("fast_kernel_available", &fast_kernel_available,
+        "Whether kernel='fast' of the free-energy sources runs the fast kernel here (AVX2 + FMA, and "
+        "SUBGOAL_FAST_KERNEL is not 'off'); when False, it runs the exact kernel.");
+
+  py::class_<Columns>(m, "_Columns")
+      .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>());
+
+  bind_source_class(m);
+  bind_source_functions(m);
 }
 
 }  // namespace subgoal::python

@@ -147,7 +147,8 @@ TEST_CASE("continuous: bad arguments exit 2, name the parameter and the range, a
     INFO(name << ": " << r.err);
     CHECK(r.code == 2);
     CHECK(r.err.find(parameter + ":") != std::string::npos);
-    CHECK(r.err.find_first_of("[(") != std::string::npos);  // the allowed range or choices
+    // The allowed range, or the allowed names of a choice.
+    CHECK((r.err.find_first_of("[(") != std::string::npos || r.err.find("choose one of: ") != std::string::npos));
     CHECK_FALSE(fs::exists(dir));
   }
 }
