@@ -35,11 +35,27 @@ def t975(dof):
             + (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * v**3))
 
 def ci(xs, lo=0.0, hi=math.inf):
-    """Mean and Student-t 95% interval over runs, clipped to [lo, hi] (the CLI's rule); all values here are >= 0."""
+    """Mean and Student-t 95% interval over runs, intersected with the metric's range [lo, hi]
+    (the CLI's rule, specification.md "mean_interval"); every value here is >= 0."""
     n = len(xs); m = sum(xs) / n
     if n < 2: return f'{m:.3f} [n/a]'
     half = t975(n - 1) * math.sqrt(sum((x - m) ** 2 for x in xs) / (n - 1)) / math.sqrt(n)
     return f'{m:.3f} [{max(lo, m - half):.3f}, {min(hi, m + half):.3f}]'
+
+def share(xs):
+    """A mean of per-run shares (values in [0, 1]): Student-t, intersected with [0, 1]."""
+    return ci(xs, 0.0, 1.0)
+
+def wilson(xs):
+    """Proportion of runs with a 0/1 outcome and its Wilson score 95% interval (the CLI's
+    proportion_interval, specification.md): lower end exactly 0 at no successes, upper exactly 1 at n."""
+    n = len(xs); k = sum(xs); assert all(x in (0.0, 1.0) for x in xs), 'Wilson needs 0/1 outcomes'
+    if n == 0: return 'n/a'
+    z = 1.959963984540054; p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    lo = 0.0 if k == 0 else max(0.0, centre - half); hi = 1.0 if k == n else min(1.0, centre + half)
+    return f'{p:.3f} [{lo:.3f}, {hi:.3f}]'
 
 def study(path):
     d = json.load(open(path + '/results.json'))
@@ -54,8 +70,8 @@ def study(path):
         hit.append(1.0 if ok else 0.0); cell.append(1.0 if door in cells else 0.0)
         prec.append(len(ok) / len(cells) if cells else 0.0); k.append(len(cells))
         chance.append(1 - math.comb(pool - len(near), len(ng)) / math.comb(pool, len(ng)))
-    print(f"{d['config']['sarsa']}\nruns {len(hit)}  hit {ci(hit)}  chance {ci(chance)}  door cell {ci(cell)}  "
-          f"precision@1 {ci(prec)}  subgoals {ci(k)}")
+    print(f"{d['config']['sarsa']}\nruns {len(hit)}  hit {wilson(hit)}  chance {share(chance)}  door cell {wilson(cell)}  "
+          f"precision@1 {share(prec)}  subgoals {ci(k)}")
 
 def goal(paths):
     for p in paths:
@@ -63,7 +79,7 @@ def goal(paths):
         for run in d['runs']:
             eps = run['episodes']
             acc[(run['env'], run['slip'])].append(sum(e['reached_goal'] for e in eps) / len(eps))
-        for (env, slip), v in acc.items(): print(f'{p}  {env:18s} p={slip:<5} goal-reaching episodes {ci(v)}')
+        for (env, slip), v in acc.items(): print(f'{p}  {env:18s} p={slip:<5} goal-reaching episodes {share(v)}')
 
 def onpath(paths):
     for p in paths:
@@ -79,7 +95,7 @@ def onpath(paths):
                 cells = [tuple(x) for x in v['subgoals']]
                 if cells: acc[(run['env'], run['slip'], src)].append(sum(c in sp for c in cells) / len(cells))
         for (env, slip, src), v in acc.items():
-            print(f'{env:16s} p={slip} {src:12s} on-shortest-path share {ci(v)} (runs with detections {len(v)}; '
+            print(f'{env:16s} p={slip} {src:12s} on-shortest-path share {share(v)} (runs with detections {len(v)}; '
                   f'share of non-goal cells on a shortest path {base[env]:.3f})')
 
 def chance(p, mean=False):
@@ -102,7 +118,7 @@ def chance(p, mean=False):
         return
     for (env, slip, src), v in acc.items():
         pool, near, g = info[env]
-        print(f'{env:18s} p={slip:<5} {src:24s} count-matched chance hit@1 {ci(v)}   chance precision@1 {near}/{pool} = {near/pool:.3f}')
+        print(f'{env:18s} p={slip:<5} {src:24s} count-matched chance hit@1 {share(v)}   chance precision@1 {near}/{pool} = {near/pool:.3f}')
 
 def cells(p, env, wanted):
     d = json.load(open(p + '/results.json')); acc = defaultdict(lambda: defaultdict(int)); n = defaultdict(int)
@@ -126,7 +142,7 @@ def startroom(paths):
             for src, v in run['sources'].items():
                 if v['subgoals']: acc[(run['env'], run['slip'], src)].append(sum(tuple(c) in room[run['env']] for c in v['subgoals']) / len(v['subgoals']))
         for (env, slip, src), v in acc.items():
-            print(f'{env:18s} p={slip:<5} {src:24s} share of subgoals in the start room {ci(v)}  '
+            print(f'{env:18s} p={slip:<5} {src:24s} share of subgoals in the start room {share(v)}  '
                   f'(start room: {len(room[env])} of {len(grid([m for m in d["config"]["maps"] if m["name"] == env][0]["text"], False)[0])} free cells)')
 
 if __name__ == '__main__':
