@@ -157,6 +157,9 @@ void BM_ScaleFreeEnergySteps(benchmark::State& state) {
   // post-processing are outside the timing.
   const auto map = scale_map(static_cast<int>(state.range(0)));
   const GridWorld env(map);
+  // source_bytes_per_state is that of the first iteration's run (seed 1), so the counter does not
+  // depend on how many iterations --benchmark_min_time allows (it was the last run's, whose seed is
+  // the iteration count; docs/result-format.md, "Free-energy memory").
   long long steps = 0;
   std::uint64_t seed = 1;
   std::size_t source_bytes = 0;
@@ -165,12 +168,13 @@ void BM_ScaleFreeEnergySteps(benchmark::State& state) {
     auto learner = std::make_unique<Sarsa>(env.num_states(), env.num_actions());
     auto source = std::make_unique<FreeEnergySource>(SourceContext{map, env.num_actions(), 1});
     FreeEnergySteps observer{source.get()};
+    const bool first = seed == 1;
     Rng rng(seed++);
     state.ResumeTiming();
     for (int episode = 0; episode < scale_episodes; ++episode)
       steps += run_episode(env, *learner, rng, map->episode_cap(), observer).steps;
     state.PauseTiming();
-    source_bytes = source->memory_bytes();
+    if (first) source_bytes = source->memory_bytes();
     learner.reset();
     source.reset();
     state.ResumeTiming();
