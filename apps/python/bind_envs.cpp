@@ -131,8 +131,11 @@ cap (100 when it has none, as `subgoal detect`), 0 = none. An env never seeded u
              c.validate();
              return GridEnv(to_map(map), c, max_episode_steps);
            }),
-           py::arg("map"), py::arg("slip") = 0.33, py::arg("step_reward") = -1.0, py::arg("goal_reward") = 10.0,
-           py::arg("wall_reward") = -10.0, py::arg("start") = "map", py::arg("max_episode_steps") = -1)
+           py::arg("map"), py::arg("slip") = GridWorldConfig{}.slip,
+           py::arg("step_reward") = GridWorldConfig{}.step_reward,
+           py::arg("goal_reward") = GridWorldConfig{}.goal_reward,
+           py::arg("wall_reward") = GridWorldConfig{}.wall_reward, py::arg("start") = "map",
+           py::arg("max_episode_steps") = -1)
       .def("reset", &GridEnv::reset, py::kw_only(), py::arg("seed") = py::none(), py::arg("options") = py::none())
       .def("step", &GridEnv::step, py::arg("action"))
       .def(

@@ -437,10 +437,10 @@ void bind_source_functions(py::module_& m) {
         const GridWorld env(to_map(map), world);
         return experience_dict(record_sarsa_experience(env, run, static_cast<std::uint64_t>(seed)));
       },
-      py::arg("map"), py::arg("slip") = 0.33, py::arg("episodes") = 50, py::arg("seed") = 1, py::arg("max_steps") = 0,
-      py::arg("start") = "map", py::arg("discount") = 0.9, py::arg("schedule") = "default",
-      py::arg("epsilon") = py::none(), py::arg("epsilon_decay") = py::none(), py::arg("learning_rate") = py::none(),
-      py::arg("learning_rate_decay") = py::none(),
+      py::arg("map"), py::arg("slip") = GridWorldConfig{}.slip, py::arg("episodes") = DetectionRunConfig{}.episodes,
+      py::arg("seed") = 1, py::arg("max_steps") = 0, py::arg("start") = "map", py::arg("discount") = 0.9,
+      py::arg("schedule") = "default", py::arg("epsilon") = py::none(), py::arg("epsilon_decay") = py::none(),
+      py::arg("learning_rate") = py::none(), py::arg("learning_rate_decay") = py::none(),
       R"doc(The experience the library's SARSA agent produces in one run of `subgoal detect --seed SEED`
 (same settings), as a dict of numpy columns with next_action.)doc");
 

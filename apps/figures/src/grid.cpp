@@ -28,6 +28,54 @@ struct Placed {
   double x, y;
 };
 
+/// Footers side by side, wrapping at the content width (or the widest footer).
+struct FooterLayout {
+  std::vector<std::pair<double, double>> at;  ///< offsets within the footer block
+  double width = 0;
+  double height = 0;
+};
+
+FooterLayout footer_layout(const Grid& g, double content_w) {
+  FooterLayout out;
+  double footer_wrap = content_w;
+  for (const Figure& f : g.footers) footer_wrap = std::max(footer_wrap, f.width);
+  double fx = 0, fy = 0, line_h = 0;
+  for (const Figure& f : g.footers) {
+    if (fx > 0 && fx + f.width > footer_wrap) {
+      fx = 0;
+      fy += line_h + 4;
+      line_h = 0;
+    }
+    out.at.emplace_back(fx, fy);
+    fx += f.width + gap;
+    line_h = std::max(line_h, f.height);
+    out.width = std::max(out.width, fx - gap);
+  }
+  out.height = g.footers.empty() ? 0.0 : fy + line_h + 4;
+  return out;
+}
+
+/// The names a page shows (for the report's search and the tests): its panels', its row labels,
+/// the column labels and the footers', each once, in that order.
+std::vector<std::string> page_names(const Grid& g, const std::vector<VisualRow>& visual, std::size_t first,
+                                    std::size_t last) {
+  std::vector<std::string> names;
+  const auto add = [&](const std::string& n) {
+    if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  };
+  for (std::size_t v = first; v < last; ++v) {
+    const VisualRow& vr = visual[v];
+    for (std::size_t c = vr.begin; c < vr.end; ++c)
+      for (const auto& n : g.panels[vr.row][c].names) add(n);
+    if (vr.row < g.row_labels.size() && !g.row_labels[vr.row].empty()) add(g.row_labels[vr.row]);
+  }
+  for (const auto& l : g.column_labels)
+    if (!l.empty()) add(l);
+  for (const Figure& foot : g.footers)
+    for (const auto& n : foot.names) add(n);
+  return names;
+}
+
 }  // namespace
 
 std::vector<Figure> compose_grid(const Grid& g) {
@@ -71,23 +119,9 @@ std::vector<Figure> compose_grid(const Grid& g) {
   const double content_w =
       row_label_w + static_cast<double>(columns) * cell_w + static_cast<double>(columns > 0 ? columns - 1 : 0) * gap;
 
-  // Footers side by side, wrapping at the content width (or the widest footer).
-  double footer_wrap = content_w;
-  for (const Figure& f : g.footers) footer_wrap = std::max(footer_wrap, f.width);
-  std::vector<std::pair<double, double>> footer_at;  // offsets within the footer block
-  double fx = 0, fy = 0, line_h = 0, footer_w = 0;
-  for (const Figure& f : g.footers) {
-    if (fx > 0 && fx + f.width > footer_wrap) {
-      fx = 0;
-      fy += line_h + 4;
-      line_h = 0;
-    }
-    footer_at.emplace_back(fx, fy);
-    fx += f.width + gap;
-    line_h = std::max(line_h, f.height);
-    footer_w = std::max(footer_w, fx - gap);
-  }
-  const double footer_h = g.footers.empty() ? 0.0 : fy + line_h + 4;
+  const FooterLayout footers = footer_layout(g, content_w);
+  const std::vector<std::pair<double, double>>& footer_at = footers.at;
+  const double footer_w = footers.width, footer_h = footers.height;
 
   m.font(title_size, true);
   const double title_w = m.text_width(g.title);
@@ -114,20 +148,7 @@ std::vector<Figure> compose_grid(const Grid& g) {
     f.title = pages > 1 ? fmt::format("{} (page {} of {})", g.title, page + 1, pages) : g.title;
     f.width = page_w;
     f.height = fixed_h + static_cast<double>(last - first) * row_h - (last > first ? gap : 0.0);
-    for (std::size_t v = first; v < last; ++v) {
-      const VisualRow& vr = visual[v];
-      for (std::size_t c = vr.begin; c < vr.end; ++c)
-        for (const auto& n : g.panels[vr.row][c].names)
-          if (std::find(f.names.begin(), f.names.end(), n) == f.names.end()) f.names.push_back(n);
-      if (vr.row < g.row_labels.size() && !g.row_labels[vr.row].empty() &&
-          std::find(f.names.begin(), f.names.end(), g.row_labels[vr.row]) == f.names.end())
-        f.names.push_back(g.row_labels[vr.row]);
-    }
-    for (const auto& l : g.column_labels)
-      if (!l.empty() && std::find(f.names.begin(), f.names.end(), l) == f.names.end()) f.names.push_back(l);
-    for (const Figure& foot : g.footers)
-      for (const auto& n : foot.names)
-        if (std::find(f.names.begin(), f.names.end(), n) == f.names.end()) f.names.push_back(n);
+    f.names = page_names(g, visual, first, last);
     const std::string title = f.title;
     f.draw = [=](Canvas& c) {
       const Grid& G = shared->grid;

@@ -308,26 +308,12 @@ bool paint_cells_as_image(cairo_t* cr, const HeatmapLayout& L, int rows, int col
   return true;
 }
 
-void draw_heatmap(Canvas& c, const GridHeatmap& s, const FullLayout& f) {
-  const HeatmapLayout& L = f.box;
+/// Paints the cells' colours and returns whether they went in as one image (a large map).
+bool paint_cells(Canvas& c, const HeatmapLayout& L, const GridHeatmap& s, const std::vector<Rgb>& fill) {
   cairo_t* cr = c.cr();
-  const std::size_t n = static_cast<std::size_t>(s.rows) * static_cast<std::size_t>(s.cols);
+  const std::size_t n = fill.size();
   const auto idx = [&](int r, int col) { return static_cast<std::size_t>(r) * static_cast<std::size_t>(s.cols) + col; };
-  const auto is_wall = [&](std::size_t k) { return k < s.wall.size() && s.wall[k]; };
   const double cs = L.cell;
-  std::vector<Rgb> fill(n, white);
-  for (int r = 0; r < s.rows; ++r)
-    for (int col = 0; col < s.cols; ++col) {
-      const std::size_t k = idx(r, col);
-      if (is_wall(k)) {
-        fill[k] = wall_grey;
-        continue;
-      }
-      const double v = k < s.value.size() ? s.value[k] : std::numeric_limits<double>::quiet_NaN();
-      if (!s.show_values || std::isnan(v)) continue;
-      fill[k] = sequential_color(L.hi > L.lo ? (v - L.lo) / (L.hi - L.lo) : 0.0);
-    }
-  if (s.goal && inside(s, *s.goal)) fill[idx(s.goal->row, s.goal->col)] = white;
   // Cells without anti-aliasing, so neighbouring cells meet without seams. Large maps: one image.
   // Otherwise runs of equal colour along a row become one rectangle, and all rectangles of one colour
   // one fill: the same pixels, and an SVG with one path per colour instead of one per cell (walls and
@@ -363,6 +349,30 @@ void draw_heatmap(Canvas& c, const GridHeatmap& s, const FullLayout& f) {
       cairo_fill(cr);
     }
   }
+  return raster;
+}
+
+void draw_heatmap(Canvas& c, const GridHeatmap& s, const FullLayout& f) {
+  const HeatmapLayout& L = f.box;
+  cairo_t* cr = c.cr();
+  const std::size_t n = static_cast<std::size_t>(s.rows) * static_cast<std::size_t>(s.cols);
+  const auto idx = [&](int r, int col) { return static_cast<std::size_t>(r) * static_cast<std::size_t>(s.cols) + col; };
+  const auto is_wall = [&](std::size_t k) { return k < s.wall.size() && s.wall[k]; };
+  const double cs = L.cell;
+  std::vector<Rgb> fill(n, white);
+  for (int r = 0; r < s.rows; ++r)
+    for (int col = 0; col < s.cols; ++col) {
+      const std::size_t k = idx(r, col);
+      if (is_wall(k)) {
+        fill[k] = wall_grey;
+        continue;
+      }
+      const double v = k < s.value.size() ? s.value[k] : std::numeric_limits<double>::quiet_NaN();
+      if (!s.show_values || std::isnan(v)) continue;
+      fill[k] = sequential_color(L.hi > L.lo ? (v - L.lo) / (L.hi - L.lo) : 0.0);
+    }
+  if (s.goal && inside(s, *s.goal)) fill[idx(s.goal->row, s.goal->col)] = white;
+  const bool raster = paint_cells(c, L, s, fill);
   cairo_set_antialias(cr, CAIRO_ANTIALIAS_DEFAULT);
   c.stroke_rect(L.grid_x, L.grid_y, cs * s.cols, cs * s.rows, black, 0.6);
 
