@@ -102,6 +102,11 @@ std::optional<SweepResult> detect_runs(const DetectOptions& o, SweepConfig& conf
   return result;
 }
 
+/// How the experience came about, for titles: the slip of a run, or the replayed log.
+std::string setting_text(const DetectOptions& o) {
+  return o.transitions.empty() ? fmt::format("p={}", o.slip) : std::string("replayed log");
+}
+
 /// result.json and the CSV rows of stdout: every run's subgoals and scores, and the summary.
 struct DetectDocument {
   nlohmann::json config;  ///< the configuration that ran (a replay sets the episodes)
@@ -181,8 +186,8 @@ void write_detect_files(const DetectOptions& o, const SweepConfig& config, const
         fmt::format("heatmap-{}", source_stems[k]),
         [&] {
           return score_map_figure(map, first.final_scores[k], first.history[k].back().subgoals,
-                                  fmt::format("{} on {}, p={}, episode {}, seed {}", sources[k], map.name(), o.slip,
-                                              config.run.episodes, first.seed),
+                                  fmt::format("{} on {}, {}, episode {}, seed {}", sources[k], map.name(),
+                                              setting_text(o), config.run.episodes, first.seed),
                                   true, 12.0, fmt::format("{} score", sources[k]));
         },
         figure_formats);
@@ -219,9 +224,14 @@ void print_detect(const DetectOptions& o, const SweepConfig& config, const Sweep
     return;
   }
   for (std::size_t k = 0; k < sources.size(); ++k) {
-    out << fmt::format("{} on {} (p = {}, {} episodes, {} run{}, seed {}, schedule {})\n", sources[k], map.name(),
-                       o.slip, config.run.episodes, config.runs, config.runs == 1 ? "" : "s", config.seed,
-                       o.run.schedule);
+    // A replayed log was not run here: no slip, its own episodes (the schedule drives the replayed SARSA).
+    if (o.transitions.empty())
+      out << fmt::format("{} on {} (p = {}, {} episodes, {} run{}, seed {}, schedule {})\n", sources[k], map.name(),
+                         o.slip, config.run.episodes, config.runs, config.runs == 1 ? "" : "s", config.seed,
+                         o.run.schedule);
+    else
+      out << fmt::format("{} on {} (replayed log {}: {} episodes, seed {}, schedule {})\n", sources[k], map.name(),
+                         escape_for_message(o.transitions), config.run.episodes, config.seed, o.run.schedule);
     std::vector<std::vector<std::string>> rows = {{"run", "seed",
                                                    fmt::format("subgoals after episode {}", config.run.episodes), "P@0",
                                                    "R@0", "F1@0", "P@1", "R@1", "F1@1"}};
@@ -259,7 +269,19 @@ void print_detect(const DetectOptions& o, const SweepConfig& config, const Sweep
                        states_in_json ? "" : "per-state .npy files and ");
 }
 
-int run_detect(const DetectOptions& o, Streams& io, const CLI::App&) {
+/// The flags of a run that a replayed log does not have (it was not run here): refused with
+/// --transitions rather than silently ignored.
+void refuse_run_flags_with_a_log(const DetectOptions& o, const CLI::App& sub) {
+  if (o.transitions.empty()) return;
+  for (const char* flag : {"slip", "episodes", "start", "acting", "max-steps"})
+    if (sub.count(std::string("--") + flag) > 0)
+      throw ConfigError(flag, fmt::format("--{} describes a run, and a replayed log was not run here (its episodes "
+                                          "and moves are the log's): drop --{} or --transitions",
+                                          flag, flag));
+}
+
+int run_detect(const DetectOptions& o, Streams& io, const CLI::App& sub) {
+  refuse_run_flags_with_a_log(o, sub);
   auto map = resolve_map(o.env, o.map);
   const auto sources = expand_list("source", o.source, all_sources().names());
   SweepConfig config = make_sweep(o.run, {map}, sources, {o.slip});

@@ -338,6 +338,21 @@ py::list bench_replay(const py::object& map, const std::vector<std::string>& nam
   return seconds;
 }
 
+/// Throws ValueError naming the first column of `columns` not given and the first keyword of
+/// `unknown` that names no column, listing the columns.
+void require_columns(const char* where, std::initializer_list<std::pair<const char*, const py::object&>> columns,
+                     const py::kwargs& unknown) {
+  std::string names;
+  for (const auto& [name, value] : columns) names += (names.empty() ? "" : ", ") + std::string(name);
+  names += ", next_action (optional)";
+  for (const auto& item : unknown)
+    throw py::value_error(fmt::format("{}: '{}' is not a column (the columns: {}; and q=, epsilon=)", where,
+                                      py::str(item.first).cast<std::string>(), names));
+  for (const auto& [name, value] : columns)
+    if (value.is_none())
+      throw py::value_error(fmt::format("{}: the column '{}' is missing (the columns: {})", where, name, names));
+}
+
 /// `subgoal.Source`: a registered source fed with the caller's own experience.
 void bind_source_class(py::module_& m) {
   py::class_<PySource>(m, "Source", R"doc(A registered subgoal source fed with your own experience.
@@ -379,15 +394,26 @@ end_episode), so scores() lag one step until then.)doc")
       .def("end_episode", &PySource::end_episode, "Ends the episode; the source recomputes its subgoals.")
       .def(
           "observe_batch",
-          [](PySource& self, const py::handle& episode, const py::handle& state, const py::handle& action,
-             const py::handle& reward, const py::handle& next_state, const py::handle& terminated,
-             const py::handle& truncated, const py::handle& next_action, const py::object& q,
-             const py::object& epsilon) {
+          [](PySource& self, const py::object& episode, const py::object& state, const py::object& action,
+             const py::object& reward, const py::object& next_state, const py::object& terminated,
+             const py::object& truncated, const py::object& next_action, const py::object& q, const py::object& epsilon,
+             const py::kwargs& unknown) {
+            // One short message for a missing or misnamed column, not pybind11's list of overloads.
+            require_columns("observe_batch",
+                            {{"episode", episode},
+                             {"state", state},
+                             {"action", action},
+                             {"reward", reward},
+                             {"next_state", next_state},
+                             {"terminated", terminated},
+                             {"truncated", truncated}},
+                            unknown);
             const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
             self.observe_batch(columns, q, epsilon);
           },
-          py::arg("episode"), py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"),
-          py::arg("terminated"), py::arg("truncated"), py::arg("next_action") = py::none(), py::kw_only(),
+          py::arg("episode") = py::none(), py::arg("state") = py::none(), py::arg("action") = py::none(),
+          py::arg("reward") = py::none(), py::arg("next_state") = py::none(), py::arg("terminated") = py::none(),
+          py::arg("truncated") = py::none(), py::arg("next_action") = py::none(), py::kw_only(),
           py::arg("q") = py::none(), py::arg("epsilon") = py::none(),
           R"doc(Replays a whole log of numpy columns (one row per transition; episodes contiguous and
 increasing). Every episode in it is begun and ended. In q='caller' mode, q is one fixed
@@ -449,9 +475,18 @@ void bind_source_functions(py::module_& m) {
       py::arg("path"), "Reads a CSV transition log (docs/transitions-format.md) into a dict of numpy columns.");
   m.def(
       "save_transitions",
-      [](const std::string& path, const py::handle& episode, const py::handle& state, const py::handle& action,
-         const py::handle& reward, const py::handle& next_state, const py::handle& terminated,
-         const py::handle& truncated, const py::handle& next_action) {
+      [](const std::string& path, const py::object& episode, const py::object& state, const py::object& action,
+         const py::object& reward, const py::object& next_state, const py::object& terminated,
+         const py::object& truncated, const py::object& next_action, const py::kwargs& unknown) {
+        require_columns("save_transitions",
+                        {{"episode", episode},
+                         {"state", state},
+                         {"action", action},
+                         {"reward", reward},
+                         {"next_state", next_state},
+                         {"terminated", terminated},
+                         {"truncated", truncated}},
+                        unknown);
         const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
         const ExperienceColumns view = columns.view();
         const std::size_t n = view.size();
@@ -468,8 +503,9 @@ void bind_source_functions(py::module_& m) {
         if (!view.next_action.empty()) same(view.next_action.size(), "next_action");
         write_file_atomically(path, transitions_to_csv(view));
       },
-      py::arg("path"), py::arg("episode"), py::arg("state"), py::arg("action"), py::arg("reward"),
-      py::arg("next_state"), py::arg("terminated"), py::arg("truncated"), py::arg("next_action") = py::none(),
+      py::arg("path"), py::arg("episode") = py::none(), py::arg("state") = py::none(), py::arg("action") = py::none(),
+      py::arg("reward") = py::none(), py::arg("next_state") = py::none(), py::arg("terminated") = py::none(),
+      py::arg("truncated") = py::none(), py::arg("next_action") = py::none(),
       "Writes numpy columns as a CSV transition log (the format `subgoal detect --transitions` reads).");
 
   m.def(

@@ -51,9 +51,19 @@ void OptionBuildConfig::validate() const {
 
 BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& experience, StateId goal,
                            int num_actions, const OptionBuildConfig& config) {
+  check_id(goal, experience.num_states(), "goal");
+  const StateId goals[1] = {goal};
+  return build_options(subgoals, experience, std::span<const StateId>(goals), num_actions, config);
+}
+
+BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& experience,
+                           std::span<const StateId> goal_states, int num_actions, const OptionBuildConfig& config) {
   config.validate();
   const int n = experience.num_states();
-  check_id(goal, n, "goal");
+  for (StateId g : goal_states) check_id(g, n, "goal");
+  const auto is_goal = [&](StateId s) {
+    return std::find(goal_states.begin(), goal_states.end(), s) != goal_states.end();
+  };
   SubgoalList sorted = subgoals;
   for (StateId g : sorted) check_id(g, n, "subgoal");
   std::sort(sorted.begin(), sorted.end());
@@ -64,7 +74,7 @@ BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& 
   const bool exclude_goal = config.construction == OptionConstruction::goal_excluding;
   BuiltOptions built{OptionSet(n, num_actions), {}, {}, {}};
   for (StateId g : sorted) {
-    if (exclude_goal && g == goal) {  // an option to the task's goal would encode the task itself
+    if (exclude_goal && is_goal(g)) {  // an option to the task's goal would encode the task itself
       built.skipped_goal.push_back(g);
       continue;
     }
@@ -75,13 +85,13 @@ BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& 
       std::vector<StateId> blockers;
       for (StateId h : sorted)
         if (h != g) blockers.push_back(h);
-      if (exclude_goal) blockers.push_back(goal);
+      if (exclude_goal) blockers.insert(blockers.end(), goal_states.begin(), goal_states.end());
       const std::vector<int> distance = hops_to(backward, g, blockers);
       std::vector<unsigned char> in_region(static_cast<std::size_t>(n), 0);
       for (StateId s = 0; s < n; ++s)
         if (distance[static_cast<std::size_t>(s)] > 0) in_region[static_cast<std::size_t>(s)] = 1;
       for (StateId h : sorted) {
-        if (h == g || (exclude_goal && h == goal)) continue;
+        if (h == g || (exclude_goal && is_goal(h))) continue;
         for (const TransitionCounts::Arc& arc : experience.arcs(h))
           if (arc.to == g || in_region[static_cast<std::size_t>(arc.to)]) {
             initiation.push_back(h);
@@ -91,9 +101,7 @@ BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& 
       for (StateId s = 0; s < n; ++s)
         if (in_region[static_cast<std::size_t>(s)]) initiation.push_back(s);
     } else {
-      const StateId blocked[1] = {goal};
-      const std::vector<int> distance =
-          hops_to(backward, g, exclude_goal ? std::span<const StateId>(blocked) : std::span<const StateId>());
+      const std::vector<int> distance = hops_to(backward, g, exclude_goal ? goal_states : std::span<const StateId>());
       std::vector<std::pair<int, StateId>> ranked;
       for (StateId s = 0; s < n; ++s)
         if (distance[static_cast<std::size_t>(s)] > 0) ranked.emplace_back(distance[static_cast<std::size_t>(s)], s);

@@ -49,7 +49,22 @@ TEST_CASE("cli: detect --transitions on the library's own SARSA log equals the l
   auto table_args = replay_args;
   table_args.resize(table_args.size() - 4);
   table_args.insert(table_args.end(), {"--transitions", path});
-  CHECK(run_cli(table_args).out.find("P@1") != std::string::npos);
+  const CliResult table = run_cli(table_args);
+  CHECK(table.out.find("P@1") != std::string::npos);
+  // The header says what was used: the log and its episodes, not a slip that played no part.
+  CHECK(table.out.find("(replayed log " + path + ": 10 episodes, seed 5, schedule default)") != std::string::npos);
+  CHECK(table.out.find("p = ") == std::string::npos);
+  // The flags of a run have no meaning for a replayed log: refused, not ignored.
+  for (const char* flag : {"--slip", "--episodes", "--start", "--acting", "--max-steps"}) {
+    CAPTURE(flag);
+    const std::string value = std::string(flag) == "--start"    ? "map"
+                              : std::string(flag) == "--acting" ? "epsilon-greedy"
+                              : std::string(flag) == "--slip"   ? "0.33"
+                                                                : "10";
+    const CliResult r = run_cli({"detect", "--env", "two-rooms", "--transitions", path, flag, value});
+    CHECK(r.code == 2);
+    CHECK(r.err.find(std::string("error: ") + (flag + 2) + ": " + flag + " describes a run") == 0);
+  }
 }
 
 TEST_CASE("cli: detect --transitions with a bad file exits 2 naming the line and column") {

@@ -163,3 +163,106 @@ def test_custom_option_validation():
     assert o.can_start(1) and not o.can_start(2) and o.termination(2) == 1.0
     with pytest.raises(TypeError):
         subgoal.Option("bad", [0], np.zeros(3), np.full((3, 2), "x"))
+
+
+class _Log:
+    """An observer that records every step as the columns of a transition log."""
+
+    def __init__(self):
+        self.episode, self.rows = -1, []
+
+    def begin_episode(self, s):
+        self.episode += 1
+
+    def observe(self, s, a, r, s2, terminated, truncated, next_action):
+        self.rows.append((self.episode, s, a, r, s2, terminated, truncated, next_action))
+
+    def columns(self):
+        c = list(zip(*self.rows))
+        return (np.array(c[0], np.int64), np.array(c[1], np.int64), np.array(c[2], np.int64),
+                np.array(c[3], np.float64), np.array(c[4], np.int64), np.array(c[5], bool), np.array(c[6], bool),
+                np.array(c[7], np.int64))
+
+
+def test_a_source_is_a_run_episode_observer():
+    # run_episode begins and ends each episode on its observers, so a Source fed live matches the
+    # same Source fed the recorded log in one batch: the same subgoals and scores, bit for bit.
+    env = subgoal.make("two-rooms", slip=0.1)
+    graph = subgoal.TransitionGraph.from_model(env)
+    options, _ = subgoal.build_options([], graph, env.grid_map.goal, env.num_actions)
+    learner = subgoal.OptionLearner(options, kind="intra-option-q", learn_option_policies=False)
+    live = subgoal.Source("free-energy", env.grid_map, seed=1)
+    log = _Log()
+    rng = subgoal.Rng(7)
+    env.use_rng(rng)  # one stream for the env's slips and the learner's choices
+    for _ in range(30):
+        subgoal.run_episode(env, learner, rng, max_steps=200, observers=[live, log])
+    assert not live.in_episode and live.episodes == 30
+    batch = subgoal.Source("free-energy", env.grid_map, seed=1)
+    batch.observe_batch(*log.columns())
+    assert np.array_equal(live.subgoals(), batch.subgoals())
+    assert np.array_equal(live.scores(), batch.scores())
+    assert len(live.subgoals()) > 0
+
+
+def test_build_options_takes_a_goal_set_or_none(four_rooms):
+    env = four_rooms[0]
+    graph = subgoal.TransitionGraph.from_model(env)
+    hallways = [int(s) for s in subgoal.oracle_subgoals(env)]
+    goals = hallways[:2]  # two "goal" states: both skipped by the goal-excluding construction
+    _, info = subgoal.build_options(hallways, graph, goals, 4, construction="goal-excluding")
+    assert sorted(info["skipped_goal"].tolist()) == sorted(goals)
+    assert sorted(info["built"].tolist()) == sorted(hallways[2:])
+    opts, _ = subgoal.build_options(hallways, graph, goals, 4, construction="goal-excluding")
+    for o in (opts[i] for i in range(4, len(opts))):
+        assert not set(goals) & set(o.initiation_set.tolist())  # no goal state can start an option
+    # None: a goal not known yet excludes nothing; one id is the same as a list of one.
+    _, none_info = subgoal.build_options(hallways, graph, None, 4, construction="goal-excluding")
+    assert none_info["built"].tolist() == sorted(hallways) and len(none_info["skipped_goal"]) == 0
+    one, _ = subgoal.build_options(hallways, graph, goals[0], 4, construction="goal-excluding")
+    listed, _ = subgoal.build_options(hallways, graph, [goals[0]], 4, construction="goal-excluding")
+    assert [o.initiation_set.tolist() for o in one] == [o.initiation_set.tolist() for o in listed]
+    # The default construction ignores the goal: every hallway gets its option.
+    _, default_info = subgoal.build_options(hallways, graph, goals, 4)
+    assert default_info["built"].tolist() == sorted(hallways)
+    with pytest.raises((IndexError, ValueError)):
+        subgoal.build_options(hallways, graph, [0, env.num_states], 4)
+    with pytest.raises(ValueError, match="construction"):
+        subgoal.build_options(hallways, graph, None, 4, construction="nope")
+
+
+def test_caller_q_is_the_table_after_the_update_for_the_step():
+    # q='caller' means: with each step pass your Q table *after* your update for that step (and at
+    # begin_episode the table the episode starts with), as the library's own loop does (learn, then
+    # the sources observe). Fed the replayed SARSA's own table that way, a caller-mode source is
+    # the q='sarsa' source bit for bit; fed the table from before each update, it is not.
+    env = subgoal.make("two-rooms", slip=0.1)
+    graph = subgoal.TransitionGraph.from_model(env)
+    options, _ = subgoal.build_options([], graph, None, env.num_actions)
+    learner = subgoal.OptionLearner(options, kind="intra-option-q", learn_option_policies=False)
+    log = _Log()
+    rng = subgoal.Rng(11)
+    env.use_rng(rng)
+    for _ in range(25):
+        subgoal.run_episode(env, learner, rng, max_steps=200, observers=[log])
+    own = subgoal.Source("free-energy", env.grid_map, seed=1)
+    after = subgoal.Source("free-energy", env.grid_map, seed=1, q="caller")
+    before = subgoal.Source("free-energy", env.grid_map, seed=1, q="caller")
+    episode = -1
+    for e, s, a, r, s2, term, trunc, a2 in log.rows:
+        if e != episode:
+            if episode >= 0:
+                for src in (own, after, before):
+                    src.end_episode()
+            episode = e
+            own.begin_episode(s)
+            after.begin_episode(s, q=own.q_table())
+            before.begin_episode(s, q=own.q_table())
+        q_before = own.q_table().copy()
+        own.observe(s, a, r, s2, term, trunc, next_action=a2)  # the replayed SARSA learns this step now
+        after.observe(s, a, r, s2, term, trunc, next_action=a2, q=own.q_table())
+        before.observe(s, a, r, s2, term, trunc, next_action=a2, q=q_before)
+    for src in (own, after, before):
+        src.end_episode()
+    assert np.array_equal(after.scores(), own.scores()) and np.array_equal(after.subgoals(), own.subgoals())
+    assert not np.array_equal(before.scores(), own.scores())

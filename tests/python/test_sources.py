@@ -173,3 +173,15 @@ def test_bad_input_raises_clear_python_exceptions(log):
         src.end_episode()
     with pytest.raises(IndexError):
         src.begin_episode(-1)
+
+
+def test_a_missing_or_misnamed_column_is_named_in_one_line(tmp_path):
+    source = subgoal.Source("free-energy", "two-rooms")
+    ids = np.zeros(3, np.int64)
+    with pytest.raises(ValueError, match=r"^observe_batch: the column 'reward' is missing \(the columns: episode, "):
+        source.observe_batch(episode=ids, state=ids, action=ids, next_state=ids, terminated=ids, truncated=ids)
+    with pytest.raises(ValueError, match=r"^observe_batch: 'rewards' is not a column \(the columns: "):
+        source.observe_batch(ids, ids, ids, rewards=np.zeros(3), next_state=ids, terminated=ids, truncated=ids)
+    with pytest.raises(ValueError, match=r"^save_transitions: the column 'truncated' is missing"):
+        subgoal.save_transitions(str(tmp_path / "log.csv"), ids, ids, ids, np.zeros(3), ids, ids)
+    assert source.episodes == 0 and not (tmp_path / "log.csv").exists()  # refused before any work

@@ -168,12 +168,17 @@ def run_episode(env, learner, rng: Rng, max_steps: int | None = None, observers=
     the library's C++ loop: choose a; step; choose a' unless terminated; learn; observers. When
     ``env`` is an OptionsWrapper the learner drives its base env (the library's learners execute
     options themselves). ``max_steps`` adds a step limit (truncated) on top of the env's own.
-    Each observer gets ``observe(s, a, r, s2, terminated, truncated, next_action)``.
+    Each observer gets ``begin_episode(s)`` at the start (when it has one), then
+    ``observe(s, a, r, s2, terminated, truncated, next_action)`` after every step, then
+    ``end_episode()`` (when it has one): a ``Source`` (q='sarsa') is an observer as it is.
     Returns (steps, undiscounted return, terminated)."""
     base = env.env if isinstance(env, OptionsWrapper) else env
     s, _ = base.reset()
     s = int(s)
     learner.begin_episode(s)
+    for o in observers:
+        if hasattr(o, "begin_episode"):
+            o.begin_episode(s)
     a = learner.act(s, rng)
     steps, total = 0, 0.0
     while True:
@@ -190,6 +195,9 @@ def run_episode(env, learner, rng: Rng, max_steps: int | None = None, observers=
             break
         s, a = s2, a2
     learner.end_episode()
+    for o in observers:
+        if hasattr(o, "end_episode"):
+            o.end_episode()
     return steps, total, bool(terminated)
 
 

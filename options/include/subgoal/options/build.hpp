@@ -82,6 +82,11 @@ struct BuiltOptions {
 /// graph, ConfigError for a bad config. Complexity O(|subgoals| (S + E + S log S)).
 BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& experience, StateId goal,
                            int num_actions, const OptionBuildConfig& config = {});
+/// The same with a set of goal states (a goal made of several states, e.g. one cell under every
+/// heading), or none (a task whose goal is unknown: `goal_excluding` then excludes nothing, the
+/// same as `sutton_1999`). The goal states need not be distinct.
+BuiltOptions build_options(const SubgoalList& subgoals, const TransitionCounts& experience,
+                           std::span<const StateId> goal_states, int num_actions, const OptionBuildConfig& config = {});
 
 /// The ground-truth subgoals of a map ("oracle"): one per bottleneck group of the map, its lowest
 /// state id among the cells the agent can occupy (a teleport's entrance never holds the agent: the
