@@ -104,6 +104,36 @@ TEST_CASE("sutton-1999: the goal does not stop the search and a subgoal at the g
   CHECK(excluded.options[5].initiation_set() == std::vector<StateId>{2, 3, 5});
 }
 
+TEST_CASE("goal-excluding with a goal set: every goal state is skipped and blocks - with none nothing is") {
+  // 0 S, 1, 2 D, 3, 4 D, 5, 6 G, walked both ways: the goal set {4, 6} (a goal of two states).
+  TransitionCounts g(7);
+  for (StateId s = 0; s < 6; ++s) {
+    g.add(s, s + 1);
+    g.add(s + 1, s);
+  }
+  const StateId goals[] = {4, 6};
+  const BuiltOptions two = build_options({4, 2, 6}, g, std::span<const StateId>(goals), 4, goal_excluding());
+  CHECK(two.built == SubgoalList{2});
+  CHECK(two.skipped_goal == SubgoalList{4, 6});
+  // To 2: {0, 1} and {3}; the goal state 4 blocks the search and is never a starting state.
+  CHECK(two.options[4].initiation_set() == std::vector<StateId>{0, 1, 3});
+  // No goal (a task not known yet): nothing is excluded, the same options as sutton-1999.
+  const BuiltOptions none = build_options({4, 2, 6}, g, std::span<const StateId>(), 4, goal_excluding());
+  const BuiltOptions sutton = build_options({4, 2, 6}, g, 6, 4);
+  CHECK(none.built == sutton.built);
+  for (OptionId id = 4; id < sutton.options.size(); ++id)
+    CHECK(none.options[id].initiation_set() == sutton.options[id].initiation_set());
+  // One goal state as a set of one is the single-goal call.
+  const StateId one[] = {6};
+  const BuiltOptions single = build_options({4, 2, 6}, g, 6, 4, goal_excluding());
+  const BuiltOptions set_of_one = build_options({4, 2, 6}, g, std::span<const StateId>(one), 4, goal_excluding());
+  CHECK(set_of_one.built == single.built);
+  for (OptionId id = 4; id < single.options.size(); ++id)
+    CHECK(set_of_one.options[id].initiation_set() == single.options[id].initiation_set());
+  const StateId outside[] = {7};
+  CHECK_THROWS_AS(build_options({2}, g, std::span<const StateId>(outside), 4), std::out_of_range);
+}
+
 TEST_CASE("nearest initiation sets take the k closest states, ties to the lower id") {
   const GridWorld env(doorway_corridor_map());
   const TransitionCounts g = model_transition_counts(env);
