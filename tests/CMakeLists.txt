@@ -74,6 +74,17 @@ if(SUBGOAL_BUILD_APPS AND SUBGOAL_PYTHON_AVAILABLE)
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${SUBGOAL_PYTHON_PATH} SUBGOAL_CLI=$<TARGET_FILE:subgoal>
                    ${SUBGOAL_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300)
+  # The typed stubs (apps/python/make_stubs.py): mypy accepts the tutorial and the examples and
+  # rejects a misuse; no signature shows pybind11's `handle`. Skipped without python3-mypy.
+  add_test(NAME python.typecheck
+           COMMAND ${SUBGOAL_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/typecheck.py ${SUBGOAL_PYTHON_PATH})
+  set_tests_properties(python.typecheck PROPERTIES LABELS python TIMEOUT 300 SKIP_RETURN_CODE 77)
+  # `pip install .` into a fresh venv (reusing this build tree), then the tutorial from the venv,
+  # and a wheel by `python3 -m build --no-isolation --wheel` (tests/packaging/pip_install.py).
+  add_test(NAME packaging.pip_install
+           COMMAND ${SUBGOAL_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/packaging/pip_install.py ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pip-install)
+  set_tests_properties(packaging.pip_install PROPERTIES LABELS "packaging;python" TIMEOUT 900 RESOURCE_LOCK subgoal_build_tree)
 endif()
 
 if(SUBGOAL_BUILD_APPS AND TARGET test_apps)

@@ -39,6 +39,29 @@ endforeach()
 add_custom_target(subgoal_python_files ALL DEPENDS ${python_outputs})
 add_dependencies(subgoal_python subgoal_python_files)
 
+# Typed (PEP 561): py.typed, and the stub of the extension written by mypy's stubgen from the
+# module's signatures (Debian: python3-mypy; make_stubs.py); the pure-Python files carry their own
+# annotations.
+# subgoal_python_package is the whole package: `pip install .` (setup.py) builds this target.
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import mypy.stubgen" RESULT_VARIABLE stubgen_missing
+                OUTPUT_QUIET ERROR_QUIET)
+set(SUBGOAL_PYTHON_STUBS OFF CACHE INTERNAL "")
+set(package_outputs ${package_dir}/py.typed)
+add_custom_command(OUTPUT ${package_dir}/py.typed COMMAND ${CMAKE_COMMAND} -E touch ${package_dir}/py.typed
+                   DEPENDS subgoal_python COMMENT "subgoal: py.typed")
+if(stubgen_missing EQUAL 0)
+  set(SUBGOAL_PYTHON_STUBS ON CACHE INTERNAL "")
+  add_custom_command(
+    OUTPUT ${package_dir}/_subgoal.pyi
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/make_stubs.py ${CMAKE_CURRENT_BINARY_DIR}
+    DEPENDS subgoal_python subgoal_python_files ${CMAKE_CURRENT_SOURCE_DIR}/make_stubs.py
+    COMMENT "subgoal: typed stubs (stubgen)")
+  list(APPEND package_outputs ${package_dir}/_subgoal.pyi)
+else()
+  message(STATUS "subgoal: no typed stubs for the Python module (needs python3-mypy for stubgen)")
+endif()
+add_custom_target(subgoal_python_package ALL DEPENDS ${package_outputs})
+
 # `cmake --install` puts the package into SUBGOAL_PYTHON_INSTALL_DIR (relative to the prefix):
 # by default lib/python3.X/dist-packages, which Debian's python3 searches under /usr/local (the
 # default prefix); with another prefix, add <prefix>/lib/python3.X/dist-packages to PYTHONPATH.
@@ -46,5 +69,5 @@ set(SUBGOAL_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VER
     "Where `cmake --install` puts the Python package subgoal, relative to the install prefix")
 if(SUBGOAL_INSTALL)
   install(TARGETS subgoal_python LIBRARY DESTINATION ${SUBGOAL_PYTHON_INSTALL_DIR}/subgoal)
-  install(FILES ${python_sources} DESTINATION ${SUBGOAL_PYTHON_INSTALL_DIR}/subgoal)
+  install(FILES ${python_sources} ${package_outputs} DESTINATION ${SUBGOAL_PYTHON_INSTALL_DIR}/subgoal)
 endif()

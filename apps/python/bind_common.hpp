@@ -18,6 +18,23 @@ namespace subgoal::python {
 
 namespace py = pybind11;
 
+/// Array arguments as signatures, `help()` and the typed stubs show them: numpy arrays of their
+/// dtype, where pybind11 would print `handle`. They accept any object; the column readers below
+/// check and convert it (docs/python.md lists what each accepts).
+inline bool accept_any_object(PyObject*) { return true; }
+class IntArray : public py::object {
+ public:
+  PYBIND11_OBJECT_DEFAULT(IntArray, py::object, accept_any_object)
+};
+class RealArray : public py::object {
+ public:
+  PYBIND11_OBJECT_DEFAULT(RealArray, py::object, accept_any_object)
+};
+class FlagArray : public py::object {
+ public:
+  PYBIND11_OBJECT_DEFAULT(FlagArray, py::object, accept_any_object)
+};
+
 /// The registry with the core and baseline sources (baselines::all_sources(): the CLI's table).
 const SourceRegistry& registry();
 
@@ -59,3 +76,18 @@ void bind_sources(py::module_& m);
 void bind_options(py::module_& m);
 
 }  // namespace subgoal::python
+
+namespace pybind11::detail {
+template <>
+struct handle_type_name<subgoal::python::IntArray> {
+  static constexpr auto name = const_name("numpy.typing.NDArray[numpy.integer[typing.Any]]");
+};
+template <>
+struct handle_type_name<subgoal::python::RealArray> {
+  static constexpr auto name = const_name("numpy.typing.NDArray[numpy.floating[typing.Any]]");
+};
+template <>
+struct handle_type_name<subgoal::python::FlagArray> {
+  static constexpr auto name = const_name("numpy.typing.NDArray[numpy.bool_]");
+};
+}  // namespace pybind11::detail

@@ -123,7 +123,7 @@ void bind_option_types(py::module_& m) {
           py::arg("state"), py::arg("next_state"))
       .def(
           "add_batch",
-          [](TransitionCounts& g, const py::handle& state, const py::handle& next_state) {
+          [](TransitionCounts& g, const IntArray& state, const IntArray& next_state) {
             const auto s = int_column(state, "state"), s2 = int_column(next_state, "next_state");
             if (s.size() != s2.size()) throw py::value_error("state and next_state must have the same length");
             for (py::ssize_t i = 0; i < s.size(); ++i) {
@@ -154,8 +154,8 @@ void bind_option_types(py::module_& m) {
                      R"doc(An option (Sutton, Precup & Singh 1999): initiation set, policy pi(a|s), termination beta(s).
 As arrays: initiation_set, initiation_mask, termination_probabilities, policy_table.
 As callables: can_start(s), termination(s), policy(s), act(s, rng), terminates(s, rng).)doc")
-      .def(py::init([](const std::string& name, const py::handle& initiation, const py::handle& termination,
-                       const py::handle& policy, StateId subgoal) {
+      .def(py::init([](const std::string& name, const IntArray& initiation, const RealArray& termination,
+                       const RealArray& policy, StateId subgoal) {
              const auto beta = real_column(termination, "termination");
              const auto n = static_cast<py::ssize_t>(beta.size());
              const py::array pol = py::array::ensure(policy);
@@ -323,7 +323,7 @@ void bind_option_building(py::module_& m) {
 
   m.def(
       "build_options",
-      [](const py::handle& subgoals, const TransitionCounts& graph, const py::object& goal, int num_actions,
+      [](const IntArray& subgoals, const TransitionCounts& graph, const py::object& goal, int num_actions,
          const std::string& initiation, int nearest_k, const std::string& construction) {
         OptionBuildConfig c;
         c.initiation = parse_initiation_kind(initiation);
@@ -382,8 +382,8 @@ uniform: plan_option_policies or learn_option_policies set them.)doc");
       "Sets every subgoal option's policy by value iteration on the GridEnv's model (in place).");
   m.def(
       "learn_option_policies",
-      [](OptionSet& options, const py::handle& state, const py::handle& action, const py::handle& reward,
-         const py::handle& next_state, const py::handle& terminated, const py::handle& truncated, double discount,
+      [](OptionSet& options, const IntArray& state, const IntArray& action, const RealArray& reward,
+         const IntArray& next_state, const FlagArray& terminated, const FlagArray& truncated, double discount,
          double learning_rate, int replay_passes) {
         const auto log = transitions_of(state, action, reward, next_state, terminated, truncated, options.num_states(),
                                         options.num_actions());

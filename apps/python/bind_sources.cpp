@@ -394,9 +394,9 @@ end_episode), so scores() lag one step until then.)doc")
       .def("end_episode", &PySource::end_episode, "Ends the episode; the source recomputes its subgoals.")
       .def(
           "observe_batch",
-          [](PySource& self, const py::object& episode, const py::object& state, const py::object& action,
-             const py::object& reward, const py::object& next_state, const py::object& terminated,
-             const py::object& truncated, const py::object& next_action, const py::object& q, const py::object& epsilon,
+          [](PySource& self, const IntArray& episode, const IntArray& state, const IntArray& action,
+             const RealArray& reward, const IntArray& next_state, const FlagArray& terminated,
+             const FlagArray& truncated, const IntArray& next_action, const py::object& q, const py::object& epsilon,
              const py::kwargs& unknown) {
             // One short message for a missing or misnamed column, not pybind11's list of overloads.
             require_columns("observe_batch",
@@ -475,9 +475,9 @@ void bind_source_functions(py::module_& m) {
       py::arg("path"), "Reads a CSV transition log (docs/transitions-format.md) into a dict of numpy columns.");
   m.def(
       "save_transitions",
-      [](const std::string& path, const py::object& episode, const py::object& state, const py::object& action,
-         const py::object& reward, const py::object& next_state, const py::object& terminated,
-         const py::object& truncated, const py::object& next_action, const py::kwargs& unknown) {
+      [](const std::string& path, const IntArray& episode, const IntArray& state, const IntArray& action,
+         const RealArray& reward, const IntArray& next_state, const FlagArray& terminated, const FlagArray& truncated,
+         const IntArray& next_action, const py::kwargs& unknown) {
         require_columns("save_transitions",
                         {{"episode", episode},
                          {"state", state},
@@ -532,7 +532,7 @@ void bind_sources(py::module_& m) {
         "SUBGOAL_FAST_KERNEL is not 'off'); when False, it runs the exact kernel.");
 
   py::class_<Columns>(m, "_Columns")
-      .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle, py::handle>());
+      .def(py::init<IntArray, IntArray, IntArray, RealArray, IntArray, FlagArray, FlagArray, IntArray>());
 
   bind_source_class(m);
   bind_source_functions(m);

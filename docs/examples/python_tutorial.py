@@ -85,7 +85,7 @@ def q_learning(env, episodes, rng, log=None, epsilon=0.2, lr=0.2, gamma=0.95):
 # [explore]
 env = PlainGridEnv(FOUR_ROOMS, slip=0.1)
 env.reset(seed=1)
-rows = []
+rows: list[tuple] = []
 q, steps = q_learning(env, 100, subgoal.Rng(1), log=rows)
 log = {name: np.array([row[i] for row in rows]) for i, name in enumerate(subgoal.TRANSITION_COLUMNS)}
 print(f"explored: {len(rows)} transitions in 100 episodes; last 10 episodes took {np.mean(steps[-10:]):.1f} steps")

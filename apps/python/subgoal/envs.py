@@ -93,7 +93,7 @@ class OptionsWrapper:
         self.observation_space = getattr(env, "observation_space", None)
         self._shared_rng = rng is not None
         self._rng = rng if rng is not None else Rng(seed ^ _STREAM_OPTIONS)
-        self._obs = None
+        self._obs: int | None = None
 
     @property
     def num_states(self) -> int:
