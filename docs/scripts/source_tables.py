@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
-"""The measured tables of docs/sources/relative-novelty.md and docs/sources/q-cut.md, from scratch.
-usage: source_tables.py relative-novelty|q-cut SUBGOAL OUT
+"""The measured tables of docs/sources/relative-novelty.md, docs/sources/q-cut.md and the overview of
+docs/sources/README.md, from scratch.
+usage: source_tables.py relative-novelty|q-cut|overview SUBGOAL OUT
 Runs the page's `subgoal compare` commands (the source and `random` on the same experience, so
 the random rows are the chance level of the same runs) into OUT and prints the page's tables:
 mean [95% interval] over runs as the CLI reports it (Student-t for means, clipped to [0, 1] or
 [0, inf)), and per room the chance precision@1 (the share of non-goal free cells within one cell of
 a bottleneck: the precision@1 of uniformly random cells, whatever their number; analyze.py chance).
-Takes a few seconds; docs/scripts/check_doc_numbers.py reruns it and compares with the pages."""
+`overview` runs every source on every built-in room (20 runs from seed 1000, p = 0.33; the runs of
+the test `overview: every source on every room`, whose printed means it gives) and prints one table
+per metric, `random` the chance level of the same runs, `oracle` the ceiling.
+relative-novelty and q-cut take a few seconds, and docs/scripts/check_doc_numbers.py reruns them and
+compares with the pages; overview takes about 20 s, and its page names the commit it was measured on."""
 import json, os, subprocess, sys
 
 def pm(iv, nd=2):
@@ -66,6 +71,19 @@ def main():
                     for cuts in ('basic', 'segmented') for bumps in ('include', 'exclude')]
             m = metrics[:2] + [('P@0', 'precision_r0', 2)] + ([('R@0', 'recall_r0', 2)] if envs == 'four-rooms' else []) + metrics[2:]
             table(sets, 'q-cut', m); print()
+    elif what == 'overview':
+        d = compare(binary, os.path.join(out, 'overview'), ['--envs', 'all', '--sources', 'all', '--slips', '0.33', '--runs', '20',
+                                                            '--seed', '1000'])
+        envs = list(dict.fromkeys(r['env'] for r in d['metrics']))
+        sources = list(dict.fromkeys(r['source'] for r in d['metrics']))
+        rows = {(r['env'], r['source']): r for r in d['metrics']}
+        for name, k, nd in metrics:
+            print(f'{name}, mean [95% interval] over the 20 runs:'); print()
+            print('| source | ' + ' | '.join(e.replace('-v1', '') for e in envs) + ' |'); print('|' + '---|' * (1 + len(envs)))
+            for s in sources:
+                label = {'random': '`random` (chance)', 'oracle': '`oracle` (ceiling)'}.get(s, f'`{s}`')
+                print(f'| {label} | ' + ' | '.join(pm(rows[(e, s)][k], nd) for e in envs) + ' |')
+            print()
     else:
         sys.exit(__doc__)
 
