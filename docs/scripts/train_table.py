@@ -4,7 +4,9 @@ usage: python3 train_table.py DIR/results.json [EPISODE ...]
 Prints, per environment, task and learner, the mean steps of episode e over the runs with its 95%
 Student-t interval (as `subgoal train` computes it, column `curve`) at the given episode counts, the
 mean steps per episode over all episodes (area) and "faster" when the option set's area interval
-lies entirely below primitives'. With a goal sweep it prints the goal-sweep summary instead.
+lies entirely below primitives'. With a goal sweep it prints the goal-sweep summary instead: goals
+beaten, the share with its Wilson interval, the median ratio (no interval) and the geometric-mean
+ratio with its Student-t 95% interval (over goals, of ln ratio), as `subgoal train` prints them.
 """
 import json
 import sys
@@ -22,12 +24,13 @@ def main():
     for env in doc["envs"]:
         if "goal_sweep" in env:
             print(f"**{env['env']}**, {len(env['tasks'])} goals\n")
-            print("| options from | learner | goals beaten | share [95% Wilson] | median ratio |")
-            print("|---|---|---|---|---|")
+            print("| options from | learner | goals beaten | share [95% Wilson] | median ratio | geo-mean ratio [95%] |")
+            print("|---|---|---|---|---|---|")
             for row in env["goal_sweep"]:
-                s = row["share"]
+                s, g = row["share"], row["geomean_ratio"]
                 print(f"| {row['options_from']} | {row['learner']} | {row['beats']}/{row['goals']} | "
-                      f"{s['mean']:.2f} [{s['lo']:.2f}, {s['hi']:.2f}] | {row['median_ratio']:.3f} |")
+                      f"{s['mean']:.2f} [{s['lo']:.2f}, {s['hi']:.2f}] | {row['median_ratio']:.3f} | "
+                      f"{g['mean']:.3f} [{g['lo']:.3f}, {g['hi']:.3f}] |")
             print()
             continue
         tasks = {t["name"]: t for t in env["tasks"]}
