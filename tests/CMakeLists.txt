@@ -50,13 +50,21 @@ if(SUBGOAL_BUILD_APPS)
                        ENVIRONMENT "SUBGOAL=$<TARGET_FILE:subgoal>;OUT=${CMAKE_CURRENT_BINARY_DIR}/paper-scripts;SCALE=small")
   # The measured numbers of the docs (docs/testing.md, "Numbers in the docs"): every documented
   # subgoal command of the measured pages still parses, the slow pages name the commit they were
-  # measured on, and the quick tables (paper-results Figures 5 and 8, relative-novelty, q-cut) are
-  # rerun in full and compared with the pages line by line.
+  # measured on, and the quick tables (paper-results Figures 5 and 8, relative-novelty, q-cut, the
+  # 1999 goal sweep, held-out's touching doorways) are rerun in full and compared with the pages
+  # line by line.
   add_test(NAME docs.numbers
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/docs/scripts/check_doc_numbers.py $<TARGET_FILE:subgoal>
                    ${CMAKE_CURRENT_BINARY_DIR}/doc-numbers
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(docs.numbers PROPERTIES LABELS docs TIMEOUT 300)
+  # The script-generated tables of slow pages (held-out's pooled table, the sources overview),
+  # rerun in full (about 3 min on 2 cores) and compared the same way.
+  add_test(NAME docs.numbers_slow
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/docs/scripts/check_doc_numbers.py $<TARGET_FILE:subgoal>
+                   ${CMAKE_CURRENT_BINARY_DIR}/doc-numbers-slow --only=slow
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs.numbers_slow PROPERTIES LABELS "docs;slow" TIMEOUT 900)
 endif()
 
 add_subdirectory(packaging)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Keeps the measured numbers of the docs true (docs/testing.md, "Numbers in the docs").
 
-usage: check_doc_numbers.py SUBGOAL_BINARY [WORKDIR] [--only commands|commits|quick]
+usage: check_doc_numbers.py SUBGOAL_BINARY [WORKDIR] [--only=commands|commits|quick|slow]
 
 Three checks, all from the repository root (the script finds it from its own path):
 
@@ -16,21 +16,28 @@ commands  Every `subgoal compare|detect|train|options|continuous` command printe
 commits   Every slow page (SLOW_PAGES) names the commit its numbers were measured on
           ("commit `abc1234`" or "at `abc1234`"), and that commit exists in the repository
           when git is available.
-quick     The quick tables are rerun in full (seconds each) and every line they print must be a
-          line of the page: docs/paper-results.md's Figure 5 and Figure 8 blocks (goal-reaching,
-          count-matched chance, the Figure 5 and Figure 8 tables) and the tables of
-          docs/sources/relative-novelty.md and docs/sources/q-cut.md (docs/scripts/source_tables.py).
+quick     The quick tables are rerun in full (seconds each, in fresh directories) and every line
+          they print must be a line of the page: docs/paper-results.md's Figure 5 and Figure 8
+          blocks (goal-reaching, count-matched chance, the Figure 5 and Figure 8 tables), the
+          tables of docs/sources/relative-novelty.md and docs/sources/q-cut.md
+          (docs/scripts/source_tables.py), the 1999-setting ground-truth table of
+          docs/goal-sweep.md (docs/scripts/train_table.py) and the touching-doorway count of
+          docs/held-out.md (docs/scripts/held_out.py touching).
+slow      (only with --only=slow; minutes) the tables of the slow pages that a script regenerates:
+          docs/held-out.md's pooled table (held_out.py table, about 2.5 min) and the overview of
+          docs/sources/README.md (source_tables.py overview, about 20 s), compared the same way.
 Exit status 0 when every check passes, 1 otherwise (each failure printed)."""
-import json, os, re, shlex, subprocess, sys, tempfile
+import json, os, re, shlex, shutil, subprocess, sys, tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCRIPTS = os.path.join(ROOT, 'docs', 'scripts')
 # Pages whose fenced blocks print commands behind measured numbers.
 PAGES = ['docs/result-format.md', 'docs/performance.md', 'docs/downstream-results.md', 'docs/mpi.md',
          'docs/paper-results.md', 'docs/goal-sweep.md', 'docs/sutton-1999.md', 'docs/held-out.md',
-         'docs/sources/relative-novelty.md', 'docs/sources/q-cut.md', 'docs/sources/eigenoptions.md']
+         'docs/sources/relative-novelty.md', 'docs/sources/q-cut.md', 'docs/sources/eigenoptions.md', 'docs/sources/README.md']
 # Pages too slow to rerun in a test: they must name the commit they were measured on.
-SLOW_PAGES = ['docs/result-format.md', 'docs/performance.md', 'docs/downstream-results.md', 'docs/mpi.md',
+SLOW_PAGES = ['docs/result-format.md', 'docs/performance.md', 'docs/downstream-results.md', 'docs/mpi.md', 'docs/held-out.md',
+              'docs/sources/eigenoptions.md', 'docs/sources/README.md', 'docs/goal-sweep.md',
               'docs/paper-results.md']
 COMMANDS = ('compare', 'detect', 'train', 'options', 'continuous')
 TOKEN = re.compile(r'(?:^|(?<=[\s;(]))(?:\./)?(?:build/apps/subgoal|\$SUBGOAL|\$\{SUBGOAL\}|\$BIN|subgoal)\s+(?:\$A\b|'
@@ -136,7 +143,7 @@ def check_commits():
     git = subprocess.run(['git', '-C', ROOT, 'rev-parse', '--git-dir'], capture_output=True).returncode == 0
     for page in SLOW_PAGES:
         text = open(os.path.join(ROOT, page)).read()
-        hashes = set(re.findall(r'(?:commit|at|of) `([0-9a-f]{7,40})`', text))
+        hashes = set(re.findall(r'(?:commit|at|of)\s+`([0-9a-f]{7,40})`', text))
         if not hashes: fail(f'{page}: names no commit its numbers were measured on (commit `HASH`)'); continue
         if git:
             for h in sorted(hashes):
@@ -158,6 +165,10 @@ def expect_lines(page, produced, what):
     for l in missing[:10]: fail(f'{page}: {what}: this line is not on the page:\n    {l}')
     if len(missing) > 10: fail(f'{page}: {what}: {len(missing) - 10} more lines differ')
     print(f'quick: {page}: {what}: {len(produced) - len(missing)} of {len(produced)} lines match', flush=True)
+
+def fresh(path):
+    """An empty directory: the table scripts reuse finished runs they find, and a test must rerun them."""
+    shutil.rmtree(path, ignore_errors=True); os.makedirs(path); return path
 
 def check_quick(binary, work):
     py = sys.executable; an = os.path.join(SCRIPTS, 'analyze.py'); tb = os.path.join(SCRIPTS, 'tables.py')
@@ -182,7 +193,23 @@ def check_quick(binary, work):
                      f'tables.py long fig8-{env}')
     st = os.path.join(SCRIPTS, 'source_tables.py')
     for page, what in (('docs/sources/relative-novelty.md', 'relative-novelty'), ('docs/sources/q-cut.md', 'q-cut')):
-        expect_lines(page, run([py, st, what, binary, os.path.join(work, what)], work), f'source_tables.py {what}')
+        expect_lines(page, run([py, st, what, binary, fresh(os.path.join(work, what))], work), f'source_tables.py {what}')
+    # docs/goal-sweep.md, the 1999 setting with ground-truth options (about 11 s): the table rows.
+    gs = fresh(os.path.join(work, 'goal-sweep'))
+    run([binary, 'train', '--preset', 'sutton-1999', '--goal-sweep', 'all', '--no-progress', '--out', gs], work)
+    rows = '\n'.join(l for l in run([py, os.path.join(SCRIPTS, 'train_table.py'), os.path.join(gs, 'results.json')], work).split('\n')
+                     if l.startswith('|'))
+    expect_lines('docs/goal-sweep.md', rows, 'train_table.py (1999 setting, ground-truth options)')
+    ho = os.path.join(SCRIPTS, 'held_out.py')
+    expect_lines('docs/held-out.md', run([py, ho, 'touching', binary, fresh(os.path.join(work, 'held-out'))], work),
+                 'held_out.py touching')
+
+def check_slow(binary, work):
+    py = sys.executable
+    expect_lines('docs/held-out.md', run([py, os.path.join(SCRIPTS, 'held_out.py'), 'table', binary,
+                                          fresh(os.path.join(work, 'held-out-table'))], work), 'held_out.py table')
+    expect_lines('docs/sources/README.md', run([py, os.path.join(SCRIPTS, 'source_tables.py'), 'overview', binary,
+                                                fresh(os.path.join(work, 'overview'))], work), 'source_tables.py overview')
 
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith('--only')]
@@ -194,6 +221,7 @@ def main():
     if not only or 'commands' in only: check_commands(binary, work)
     if not only or 'commits' in only: check_commits()
     if not only or 'quick' in only: check_quick(binary, work)
+    if 'slow' in only: check_slow(binary, work)
     print(f'{len(failures)} failure(s)' if failures else 'all documented numbers checked: OK')
     return 1 if failures else 0
 
