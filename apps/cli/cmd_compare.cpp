@@ -52,9 +52,7 @@ struct CompareOptions {
 
   template <class V>
   void visit(V& v) {
-    v.text("envs", envs,
-           "comma-separated built-in rooms, or all, and/or generated maps: rooms-v1:seed=N, rooms-v1:seeds=A..B, "
-           "rooms-v1:dev, rooms-v1:test (docs/held-out.md)");
+    v.text("envs", envs, envs_flag_help);
     v.texts("map", map_files, "also a map file (repeatable; use --envs none for files only)");
     v.text("sources", sources, "comma-separated sources, or all (see `subgoal list`)");
     v.text("slips", slips, "comma-separated slip probabilities, each in [0, 1]");

@@ -56,9 +56,7 @@ struct TrainOptions {
 
   template <class V>
   void visit(V& v) {
-    v.text("envs", envs,
-           "built-in rooms (comma-separated, or all, or none) and/or generated maps: rooms-v1:seed=N, "
-           "rooms-v1:seeds=A..B, rooms-v1:dev, rooms-v1:test (docs/held-out.md)");
+    v.text("envs", envs, envs_flag_help);
     v.texts("map", maps, "a map file (repeatable)");
     v.text("sources", sources, "sources whose subgoals become options (comma-separated, all, or none)");
     v.text("learner", learners,

@@ -36,6 +36,11 @@ std::shared_ptr<const GridMap> resolve_map(const std::string& env_name, const st
 /// generated address; nothing is loaded before the whole list has been read.
 std::vector<std::shared_ptr<const GridMap>> load_env_list(const std::string& envs);
 
+/// The help of `--envs` (compare and train read it with load_env_list).
+inline constexpr const char* envs_flag_help =
+    "built-in rooms (comma-separated, or all, or none) and/or generated maps: rooms-v1:seed=N, rooms-v1:seeds=A..B, "
+    "rooms-v1:dev, rooms-v1:test (docs/held-out.md)";
+
 /// Expands a comma-separated list; "all" expands to `all_values`. Throws ConfigError(parameter)
 /// for unknown entries, listing the allowed ones.
 std::vector<std::string> expand_list(const std::string& parameter, const std::string& text,

@@ -353,6 +353,21 @@ void require_columns(const char* where, std::initializer_list<std::pair<const ch
       throw py::value_error(fmt::format("{}: the column '{}' is missing (the columns: {})", where, name, names));
 }
 
+/// require_columns for the seven required columns of a transition log.
+void require_log_columns(const char* where, const py::object& episode, const py::object& state,
+                         const py::object& action, const py::object& reward, const py::object& next_state,
+                         const py::object& terminated, const py::object& truncated, const py::kwargs& unknown) {
+  require_columns(where,
+                  {{"episode", episode},
+                   {"state", state},
+                   {"action", action},
+                   {"reward", reward},
+                   {"next_state", next_state},
+                   {"terminated", terminated},
+                   {"truncated", truncated}},
+                  unknown);
+}
+
 /// `subgoal.Source`: a registered source fed with the caller's own experience.
 void bind_source_class(py::module_& m) {
   py::class_<PySource>(m, "Source", R"doc(A registered subgoal source fed with your own experience.
@@ -399,15 +414,8 @@ end_episode), so scores() lag one step until then.)doc")
              const FlagArray& truncated, const IntArray& next_action, const py::object& q, const py::object& epsilon,
              const py::kwargs& unknown) {
             // One short message for a missing or misnamed column, not pybind11's list of overloads.
-            require_columns("observe_batch",
-                            {{"episode", episode},
-                             {"state", state},
-                             {"action", action},
-                             {"reward", reward},
-                             {"next_state", next_state},
-                             {"terminated", terminated},
-                             {"truncated", truncated}},
-                            unknown);
+            require_log_columns("observe_batch", episode, state, action, reward, next_state, terminated, truncated,
+                                unknown);
             const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
             self.observe_batch(columns, q, epsilon);
           },
@@ -478,15 +486,8 @@ void bind_source_functions(py::module_& m) {
       [](const std::string& path, const IntArray& episode, const IntArray& state, const IntArray& action,
          const RealArray& reward, const IntArray& next_state, const FlagArray& terminated, const FlagArray& truncated,
          const IntArray& next_action, const py::kwargs& unknown) {
-        require_columns("save_transitions",
-                        {{"episode", episode},
-                         {"state", state},
-                         {"action", action},
-                         {"reward", reward},
-                         {"next_state", next_state},
-                         {"terminated", terminated},
-                         {"truncated", truncated}},
-                        unknown);
+        require_log_columns("save_transitions", episode, state, action, reward, next_state, terminated, truncated,
+                            unknown);
         const Columns columns(episode, state, action, reward, next_state, terminated, truncated, next_action);
         const ExperienceColumns view = columns.view();
         const std::size_t n = view.size();
