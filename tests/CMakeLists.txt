@@ -75,6 +75,10 @@ add_test(NAME ctest.every_entry_runs_one_case
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_ctest_entries.py ${PROJECT_BINARY_DIR}
                  ${CMAKE_CTEST_COMMAND})
 set_tests_properties(ctest.every_entry_runs_one_case PROPERTIES LABELS meta TIMEOUT 300)
+# No function in apps/ over 150 lines (docs/design.md, "The command layer").
+add_test(NAME meta.function_length COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py
+                                           ${PROJECT_SOURCE_DIR} 150)
+set_tests_properties(meta.function_length PROPERTIES LABELS meta TIMEOUT 60)
 
 # The Python module's tests (pytest through CTest; exit code 5, "no tests collected", fails too).
 if(SUBGOAL_BUILD_APPS AND SUBGOAL_PYTHON_AVAILABLE)

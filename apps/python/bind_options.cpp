@@ -280,6 +280,49 @@ void bind_option_set(py::module_& m) {
       .def("__eq__", [](const OptionSet& a, const OptionSet& b) { return a == b; });
 }
 
+/// `build_options`: options from subgoals on an observed graph, for one goal, a goal set or none.
+void bind_build_options(py::module_& m) {
+  m.def(
+      "build_options",
+      [](const IntArray& subgoals, const TransitionCounts& graph, const py::object& goal, int num_actions,
+         const std::string& initiation, int nearest_k, const std::string& construction) {
+        OptionBuildConfig c;
+        c.initiation = parse_initiation_kind(initiation);
+        c.nearest_k = nearest_k;
+        c.construction = parse_option_construction(construction);
+        const auto ids = int_column(subgoals, "subgoals");
+        SubgoalList list;
+        for (py::ssize_t i = 0; i < ids.size(); ++i)
+          list.push_back(checked_state(ids.data()[i], graph.num_states(), "subgoal"));
+        // The goal: one state id, several (a goal cell under every heading), or None (unknown).
+        std::vector<StateId> goals;
+        if (py::isinstance<py::int_>(goal)) {
+          goals.push_back(checked_state(goal.cast<long long>(), graph.num_states(), "goal"));
+        } else if (!goal.is_none()) {
+          const auto column = int_column(goal, "goal");
+          for (py::ssize_t i = 0; i < column.size(); ++i)
+            goals.push_back(checked_state(column.data()[i], graph.num_states(), "goal"));
+        }
+        BuiltOptions built = build_options(list, graph, std::span<const StateId>(goals), num_actions, c);
+        py::dict info;
+        info["built"] = to_numpy(built.built);
+        info["skipped_goal"] = to_numpy(built.skipped_goal);
+        info["skipped_empty"] = to_numpy(built.skipped_empty);
+        return py::make_tuple(std::move(built.options), info);
+      },
+      py::arg("subgoals"), py::arg("graph"), py::arg("goal").none(true), py::arg("num_actions"),
+      py::arg("initiation") = "region", py::arg("nearest_k") = 25, py::arg("construction") = "sutton-1999",
+      R"doc(One option per subgoal, initiation sets by 'region' or 'nearest' (k states) on the graph.
+
+goal is the task's goal: one state id, a sequence of state ids (a goal made of several states, such
+as one cell under every heading), or None when the options are built for tasks not known yet.
+construction 'sutton-1999' (the default) ignores the goal: every subgoal gets its option and the
+goal is an ordinary state; 'goal-excluding' skips a subgoal that is a goal state and keeps every
+goal state out of the initiation sets and the paths to the subgoals.
+Returns (OptionSet, info) with info['built'], ['skipped_goal'], ['skipped_empty']. Policies start
+uniform: plan_option_policies or learn_option_policies set them.)doc");
+}
+
 /// Building options from subgoals, their policies, the file format.
 void bind_option_building(py::module_& m) {
   m.def(
@@ -321,45 +364,7 @@ void bind_option_building(py::module_& m) {
       "(GridMap), slip (None when not recorded), source (producer, name, parameters, settings), "
       "options (OptionSet) and values (a numpy array per option, or None).");
 
-  m.def(
-      "build_options",
-      [](const IntArray& subgoals, const TransitionCounts& graph, const py::object& goal, int num_actions,
-         const std::string& initiation, int nearest_k, const std::string& construction) {
-        OptionBuildConfig c;
-        c.initiation = parse_initiation_kind(initiation);
-        c.nearest_k = nearest_k;
-        c.construction = parse_option_construction(construction);
-        const auto ids = int_column(subgoals, "subgoals");
-        SubgoalList list;
-        for (py::ssize_t i = 0; i < ids.size(); ++i)
-          list.push_back(checked_state(ids.data()[i], graph.num_states(), "subgoal"));
-        // The goal: one state id, several (a goal cell under every heading), or None (unknown).
-        std::vector<StateId> goals;
-        if (py::isinstance<py::int_>(goal)) {
-          goals.push_back(checked_state(goal.cast<long long>(), graph.num_states(), "goal"));
-        } else if (!goal.is_none()) {
-          const auto column = int_column(goal, "goal");
-          for (py::ssize_t i = 0; i < column.size(); ++i)
-            goals.push_back(checked_state(column.data()[i], graph.num_states(), "goal"));
-        }
-        BuiltOptions built = build_options(list, graph, std::span<const StateId>(goals), num_actions, c);
-        py::dict info;
-        info["built"] = to_numpy(built.built);
-        info["skipped_goal"] = to_numpy(built.skipped_goal);
-        info["skipped_empty"] = to_numpy(built.skipped_empty);
-        return py::make_tuple(std::move(built.options), info);
-      },
-      py::arg("subgoals"), py::arg("graph"), py::arg("goal").none(true), py::arg("num_actions"),
-      py::arg("initiation") = "region", py::arg("nearest_k") = 25, py::arg("construction") = "sutton-1999",
-      R"doc(One option per subgoal, initiation sets by 'region' or 'nearest' (k states) on the graph.
-
-goal is the task's goal: one state id, a sequence of state ids (a goal made of several states, such
-as one cell under every heading), or None when the options are built for tasks not known yet.
-construction 'sutton-1999' (the default) ignores the goal: every subgoal gets its option and the
-goal is an ordinary state; 'goal-excluding' skips a subgoal that is a goal state and keeps every
-goal state out of the initiation sets and the paths to the subgoals.
-Returns (OptionSet, info) with info['built'], ['skipped_goal'], ['skipped_empty']. Policies start
-uniform: plan_option_policies or learn_option_policies set them.)doc");
+  bind_build_options(m);
 
   m.def(
       "oracle_subgoals", [](const GridEnv& env) { return to_numpy(oracle_subgoals(env.world())); }, py::arg("env"),
