@@ -57,7 +57,9 @@ if(SUBGOAL_BUILD_APPS)
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/docs/scripts/check_doc_numbers.py $<TARGET_FILE:subgoal>
                    ${CMAKE_CURRENT_BINARY_DIR}/doc-numbers
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(docs.numbers PROPERTIES LABELS docs TIMEOUT 300)
+  # slow: it reruns tables through the CLI, several times slower under the sanitizer builds of
+  # .ci/run stages 3-4 (a clang run timed out at 300 s); the README test command runs it.
+  set_tests_properties(docs.numbers PROPERTIES LABELS "docs;slow" TIMEOUT 900)
   # The script-generated tables of slow pages (held-out's pooled table, the sources overview),
   # rerun in full (about 3 min on 2 cores) and compared the same way.
   add_test(NAME docs.numbers_slow
