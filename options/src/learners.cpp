@@ -34,6 +34,18 @@ LearnerKind parse_learner(std::string_view name) {
   throw ConfigError("learner", fmt::format("unknown learner '{}' (allowed: {})", name, fmt::join(names, ", ")));
 }
 
+namespace {
+constexpr std::array<std::string_view, 3> use_names = {"actions", "exploration", "options-only"};
+}
+
+std::string_view option_use_name(OptionUse use) noexcept { return use_names[static_cast<std::size_t>(use)]; }
+
+OptionUse parse_option_use(std::string_view name) {
+  for (std::size_t i = 0; i < use_names.size(); ++i)
+    if (use_names[i] == name) return static_cast<OptionUse>(i);
+  throw ConfigError("option-use", fmt::format("unknown use '{}' (allowed: {})", name, fmt::join(use_names, ", ")));
+}
+
 void OptionLearnerConfig::validate() const {
   sarsa.validate();
   option_policy.validate();
@@ -52,9 +64,15 @@ OptionLearner::OptionLearner(OptionSet options, OptionLearnerConfig config, Opti
     throw ConfigError("option-values", "the option-policy values were learned for another option set");
   const int n = options_.num_states();
   available_offsets_.assign(static_cast<std::size_t>(n + 1), 0);
+  primitive_counts_.assign(static_cast<std::size_t>(n), 0);
   std::vector<OptionId> here;
+  const int na = options_.num_actions();
   for (StateId s = 0; s < n; ++s) {
     options_.available(s, here);
+    // H: where a subgoal option can start, the primitives are not offered.
+    const bool drop_primitives = config_.use == OptionUse::options_only && here.back() >= na;
+    if (drop_primitives) here.erase(here.begin(), here.begin() + na);
+    primitive_counts_[static_cast<std::size_t>(s)] = drop_primitives ? 0 : na;
     available_ids_.insert(available_ids_.end(), here.begin(), here.end());
     available_offsets_[static_cast<std::size_t>(s + 1)] = static_cast<int>(available_ids_.size());
   }
@@ -101,9 +119,9 @@ OptionId OptionLearner::choose(StateId s, Rng& rng) {
   } else {
     // The greedy set: exact ties, in option order.
     greedy_.clear();
-    double best = q(s, ids[0]);
-    for (OptionId o : ids) best = std::max(best, q(s, o));
-    for (OptionId o : ids)
+    const std::span<const OptionId> candidates = greedy_candidates(s);
+    const double best = max_available(s);
+    for (OptionId o : candidates)
       if (q(s, o) == best) greedy_.push_back(o);
     chosen = greedy_.size() == 1 ? greedy_[0]
                                  : greedy_[static_cast<std::size_t>(rng.below(static_cast<int>(greedy_.size())))];
@@ -111,8 +129,14 @@ OptionId OptionLearner::choose(StateId s, Rng& rng) {
   return chosen;
 }
 
-double OptionLearner::max_available(StateId s) const noexcept {
+std::span<const OptionId> OptionLearner::greedy_candidates(StateId s) const noexcept {
   const std::span<const OptionId> ids = available(s);
+  if (config_.use != OptionUse::exploration) return ids;
+  return ids.first(static_cast<std::size_t>(primitive_counts_[static_cast<std::size_t>(s)]));
+}
+
+double OptionLearner::max_available(StateId s) const noexcept {
+  const std::span<const OptionId> ids = greedy_candidates(s);
   double best = q(s, ids[0]);
   for (OptionId o : ids) best = std::max(best, q(s, o));
   return best;
@@ -140,7 +164,10 @@ ActionId OptionLearner::act(StateId s, Rng& rng) {
   assert(!pending_ && "act() called twice without learn()");
   // s is the s' of the step just taken by the executing option. Draw order: termination of the
   // executing option, the behaviour's pick (when needed), the executing option's action.
-  const bool ends = options_[current_].terminates(s, rng);
+  bool ends = options_[current_].terminates(s, rng);
+  // Interruption (1999, section 6): stop a subgoal option whose value is below choosing afresh.
+  if (!ends && config_.interrupt && current_ >= options_.num_actions() && q(s, current_) < max_available(s))
+    ends = true;
   const bool need_pick = ends || config_.kind == LearnerKind::intra_option_sarsa;
   behaviour_pick_ = need_pick ? choose(s, rng) : no_option;
   next_is_new_ = ends;
@@ -220,6 +247,10 @@ OptionId OptionLearner::choose_option(StateId s, Rng& rng) {
     throw Error(
         "choose_option: this learner learns option policies online, but the caller executes its own copy of the "
         "options; create it with learn_option_policies = false");
+  if (config_.interrupt)
+    throw Error(
+        "choose_option: this learner interrupts options, a decision made at every step; drive it with "
+        "act/learn (run_episode) instead");
   if (s < 0 || s >= options_.num_states())
     throw std::out_of_range(fmt::format("state {} outside [0, {})", s, options_.num_states()));
   if (!first_act_) return choose(s, rng);  // the pick at s'; learn_option commits it

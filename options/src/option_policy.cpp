@@ -10,11 +10,21 @@ namespace subgoal::options {
 PolicyMode parse_policy_mode(std::string_view name) {
   if (name == "learned") return PolicyMode::learned;
   if (name == "planned") return PolicyMode::planned;
-  throw ConfigError("option-policy", fmt::format("unknown mode '{}' (allowed: learned, planned)", name));
+  if (name == "task-independent") return PolicyMode::task_independent;
+  throw ConfigError("option-policy",
+                    fmt::format("unknown mode '{}' (allowed: task-independent, planned, learned)", name));
 }
 
 std::string_view policy_mode_name(PolicyMode mode) noexcept {
-  return mode == PolicyMode::learned ? "learned" : "planned";
+  switch (mode) {
+    case PolicyMode::learned:
+      return "learned";
+    case PolicyMode::planned:
+      return "planned";
+    case PolicyMode::task_independent:
+      break;
+  }
+  return "task-independent";
 }
 
 void OptionPolicyConfig::validate() const {

@@ -102,6 +102,14 @@ TEST_CASE("sutton-1999: the goal does not stop the search and a subgoal at the g
   const BuiltOptions excluded = build_options({4, 2, 6}, g, 6, 4, goal_excluding());
   CHECK(excluded.built == SubgoalList{2, 4});
   CHECK(excluded.options[5].initiation_set() == std::vector<StateId>{2, 3, 5});
+  // A logged task's graph has no arc out of its goal (episodes end there): sutton-1999 gives the
+  // goal the way back, so the options are those of the graph walked both ways.
+  const TransitionCounts logged = model_transition_counts(GridWorld(doorway_corridor_map()));
+  REQUIRE(logged.arcs(6).empty());
+  const BuiltOptions from_log = build_options({4, 2, 6}, logged, 6, 4);
+  REQUIRE(from_log.options.size() == built.options.size());
+  for (OptionId id = 4; id < built.options.size(); ++id)
+    CHECK(from_log.options[id].initiation_set() == built.options[id].initiation_set());
 }
 
 TEST_CASE("goal-excluding with a goal set: every goal state is skipped and blocks - with none nothing is") {
@@ -143,8 +151,11 @@ TEST_CASE("nearest initiation sets take the k closest states, ties to the lower 
   CHECK(build_options({2}, g, 6, 4, config).options[4].initiation_set() == std::vector<StateId>{1, 3});
   config.nearest_k = 3;  // 0 and 4 are both two steps away: the lower id wins
   CHECK(build_options({2}, g, 6, 4, config).options[4].initiation_set() == std::vector<StateId>{0, 1, 3});
-  config.nearest_k = 100;  // everything that reaches 2, but never the goal
+  config.nearest_k = 100;  // everything that reaches 2: with sutton-1999 the goal too (the way back from it)
+  CHECK(build_options({2}, g, 6, 4, config).options[4].initiation_set() == std::vector<StateId>{0, 1, 3, 4, 5, 6});
+  config.construction = OptionConstruction::goal_excluding;  // never the goal
   CHECK(build_options({2}, g, 6, 4, config).options[4].initiation_set() == std::vector<StateId>{0, 1, 3, 4, 5});
+  config.construction = OptionConstruction::sutton_1999;
   config.nearest_k = 0;
   CHECK_THROWS_AS(build_options({2}, g, 6, 4, config), ConfigError);
 }

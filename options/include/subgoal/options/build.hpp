@@ -22,15 +22,24 @@ enum class InitiationKind {
   /// The states from which the subgoal is reached on the transition graph without passing
   /// another subgoal (the other subgoals themselves are included, as the starting points of
   /// "leave this subgoal for that one", but never expanded). With the hallways of four-rooms as
-  /// subgoals this gives exactly Sutton, Precup & Singh's hallway options: the two rooms next to
-  /// the hallway and the two other hallways of those rooms.
+  /// subgoals each option covers the two rooms next to its hallway and their two other hallways:
+  /// Sutton, Precup & Singh's two options of that hallway merged in one (`room` keeps them apart).
   region,
   /// The k states nearest to the subgoal in hop distance on the transition graph (distance to
   /// the subgoal; ties to the lower id), as the betweenness literature builds initiation sets.
   nearest,
+  /// Sutton, Precup & Singh's own construction (1999, section 3): one option per room and per
+  /// subgoal next to it. The rooms are the connected components of the observed graph (arcs
+  /// taken both ways) once the subgoals are removed; a room's subgoals are those it has an
+  /// observed arc into. The option of room R and subgoal g starts anywhere in R and at R's other
+  /// subgoals that have an arc into R ("leave that hallway through this room"), and ends at g or
+  /// on leaving that set. On four-rooms with its hallways this gives the paper's eight hallway
+  /// options, two per room. Named "room-<k>-to-<g>", k the room's number (rooms numbered by their
+  /// lowest state id).
+  room,
 };
 
-/// "region" or "nearest"; throws ConfigError("initiation", ...) otherwise.
+/// "region", "nearest" or "room"; throws ConfigError("initiation", ...) otherwise.
 InitiationKind parse_initiation_kind(std::string_view name);
 /// The name of a construction.
 std::string_view initiation_kind_name(InitiationKind kind) noexcept;
@@ -40,8 +49,10 @@ std::string_view initiation_kind_name(InitiationKind kind) noexcept;
 enum class OptionConstruction {
   /// Sutton, Precup & Singh (1999): options ignore the task's goal. An option is built for every
   /// subgoal, the goal included (their G1 experiment puts the goal at a hallway and uses the
-  /// option to it), and the goal does not stop the initiation-set search. Termination: at the
-  /// subgoal or on leaving the initiation set (the task still ends the episode at its goal).
+  /// option to it), and the goal does not stop the initiation-set search: logged episodes end at
+  /// the goal, so no arc leaves it, and the construction adds the way back along every arc into
+  /// it. Termination: at the subgoal or on leaving the initiation set (the task still ends the
+  /// episode at its goal).
   sutton_1999,
   /// The goal is kept out of every option: it stops the initiation-set search, is never in an
   /// initiation set, and a subgoal equal to the goal gets no option (it would encode the task).
@@ -66,13 +77,16 @@ struct OptionBuildConfig {
 
 /// Options built from a subgoal list, and what was left out.
 struct BuiltOptions {
-  OptionSet options;          ///< primitives + one option per built subgoal, in subgoal order
-  SubgoalList built;          ///< the subgoals that got an option (ascending)
+  /// Primitives + the options in subgoal order: one per built subgoal (region, nearest), or one
+  /// per room next to it, rooms in number order (room).
+  OptionSet options;
+  SubgoalList built;          ///< the subgoals that got at least one option (ascending)
   SubgoalList skipped_goal;   ///< subgoals equal to the task's goal (goal-excluding construction only)
   SubgoalList skipped_empty;  ///< subgoals with an empty initiation set (never reached in the graph)
 };
 
-/// Builds one `Option::to_subgoal` option per subgoal (sorted and deduplicated first).
+/// Builds one `Option::to_subgoal` option per subgoal (sorted and deduplicated first), or one per
+/// (room, subgoal) pair for `InitiationKind::room`.
 /// Termination: at the subgoal and on leaving the initiation set. With
 /// `OptionConstruction::goal_excluding` the task's goal (terminal) is never in an initiation set
 /// and never passed through, and a subgoal equal to the goal is skipped; with `sutton_1999` the goal

@@ -57,6 +57,26 @@ std::string_view learner_name(LearnerKind kind) noexcept;
 /// Throws ConfigError("learner", ...) listing the names when `name` is unknown.
 LearnerKind parse_learner(std::string_view name);
 
+/// How a learner uses its subgoal options (docs/options.md, "Usage modes").
+enum class OptionUse {
+  /// Options and primitives are choices alike, greedy and exploratory: Sutton, Precup & Singh's
+  /// A + H condition, and the default.
+  actions,
+  /// Options only in exploration: the greedy choice is over the primitives alone, the exploratory
+  /// (epsilon) choice over every available option, so an exploratory step can carry the agent to a
+  /// subgoal while the learned policy stays a policy over primitives. Q-learning targets take the
+  /// max over the primitives. Pair it with an intra-option learner, which updates the primitives
+  /// from every step an option takes.
+  exploration,
+  /// Options only (Sutton, Precup & Singh's H condition): the primitives are available only in
+  /// states where no subgoal option can start.
+  options_only,
+};
+/// "actions", "exploration" or "options-only".
+std::string_view option_use_name(OptionUse use) noexcept;
+/// Throws ConfigError("option-use", ...) listing the names when `name` is unknown.
+OptionUse parse_option_use(std::string_view name);
+
 /// Settings of an `OptionLearner`.
 struct OptionLearnerConfig {
   LearnerKind kind = LearnerKind::intra_option_sarsa;
@@ -73,6 +93,12 @@ struct OptionLearnerConfig {
   /// `learn_option_policies`) to the constructor; without them learning starts from 0.
   bool learn_option_policies = true;
   OptionPolicyConfig option_policy{};
+  OptionUse use = OptionUse::actions;
+  /// Interrupting options (Sutton, Precup & Singh 1999, section 6): at every state an executing
+  /// subgoal option reaches without terminating, it is stopped when its value Q(s, o) is below the
+  /// best greedy choice there, and the behaviour picks again. Only the behaviour changes; the
+  /// targets still use the options' own beta. Needs step-level decisions (`act`/`learn`).
+  bool interrupt = false;
   /// Throws ConfigError naming the parameter and its range.
   void validate() const;
 };
@@ -129,7 +155,8 @@ class OptionLearner {
   /// pick). At an episode's first decision it starts the option; later it is the pick at the
   /// last option's s', committed by the following `learn_option`. Throws Error when the
   /// learner learns option policies online (the caller executes its own copy of the options:
-  /// create it with learn_option_policies = false).
+  /// create it with learn_option_policies = false) or interrupts options (that decision is made at
+  /// every step: drive the learner with act/learn).
   OptionId choose_option(StateId s, Rng& rng);
   /// The updates for the option that ran from the last decision: `steps` are its primitive steps
   /// in order (consecutive, starting where the option started, only the last one may be
@@ -167,6 +194,10 @@ class OptionLearner {
 
  private:
   OptionId choose(StateId s, Rng& rng);
+  /// The options the greedy choice ranges over in s: the available ones, or only the available
+  /// primitives (OptionUse::exploration).
+  std::span<const OptionId> greedy_candidates(StateId s) const noexcept;
+  /// max over greedy_candidates(s) of Q(s, o): the value of choosing afresh in s.
   double max_available(StateId s) const noexcept;
   void update(StateId s, OptionId o, double target) noexcept;
 
@@ -176,6 +207,7 @@ class OptionLearner {
   std::vector<double> q_;
   std::vector<OptionId> available_ids_;  // CSR: options available per state
   std::vector<int> available_offsets_;   // num_states + 1
+  std::vector<int> primitive_counts_;    // per state: the available primitives (they come first)
   OptionPolicyLearner policy_learner_;
   std::vector<long long> starts_;
   std::vector<OptionId> greedy_;

@@ -26,10 +26,18 @@ namespace subgoal::options {
 
 /// Where subgoal-option policies come from.
 enum class PolicyMode {
-  learned,  ///< pseudo-reward Q-learning from experience (the default)
-  planned,  ///< value iteration on the model's outcomes: the exact pseudo-reward optimum
+  learned,  ///< pseudo-reward Q-learning from the logged experience of one task
+  /// Value iteration on the task's model: the exact pseudo-reward optimum *for that task*. The
+  /// task's goal ends every episode, so arriving there is worth 0 to the option and the planned
+  /// policy steers around the goal on its way to the subgoal.
+  planned,
+  /// Value iteration on the map's dynamics alone (`TaskIndependentModel`: the goal is an ordinary
+  /// cell): the shortest way to the subgoal whatever the task, the same policy for every goal of
+  /// the map (Sutton, Precup & Singh's hand-given hallway policies). The default for options
+  /// handed to other agents (docs/options.md, "Policies").
+  task_independent,
 };
-/// "learned" or "planned"; throws ConfigError("option-policy", ...) otherwise.
+/// "learned", "planned" or "task-independent"; throws ConfigError("option-policy", ...) otherwise.
 PolicyMode parse_policy_mode(std::string_view name);
 std::string_view policy_mode_name(PolicyMode mode) noexcept;
 
@@ -88,6 +96,32 @@ class OptionPolicyLearner {
   std::vector<double> scratch_;         // one row of values without the bumps
 };
 
+/// A model's dynamics without its task: the same states, actions and outcome distributions with
+/// every `terminated` flag cleared, so that no cell ends an episode. Planning option policies on it
+/// (`plan_option_policies(TaskIndependentModel(env), ...)`) gives policies that do not know where
+/// the task's goal is. Satisfies TabularModel; `step` is the model's step with the flag cleared.
+template <TabularModel Model>
+class TaskIndependentModel {
+ public:
+  explicit TaskIndependentModel(const Model& model) : model_(model) {}
+  int num_states() const { return model_.num_states(); }
+  int num_actions() const { return model_.num_actions(); }
+  StateId reset(Rng& rng) const { return model_.reset(rng); }
+  StepResult step(StateId s, ActionId a, Rng& rng) const {
+    StepResult r = model_.step(s, a, rng);
+    r.terminated = false;
+    return r;
+  }
+  std::vector<Outcome> outcomes(StateId s, ActionId a) const {
+    std::vector<Outcome> out = model_.outcomes(s, a);
+    for (Outcome& o : out) o.terminated = false;
+    return out;
+  }
+
+ private:
+  const Model& model_;
+};
+
 /// Probability that an option, started in s, reaches its subgoal before it leaves its initiation
 /// set or the task ends (exact: the absorbing chain of the option's own policy on `model`,
 /// iterated from 0 until the largest change is below `tolerance` or 100000 sweeps; a policy that
@@ -127,8 +161,10 @@ std::vector<double> option_reach_probabilities(const Model& model, const Option&
 }
 
 /// The reach rate of an option: the mean of `option_reach_probabilities` over the starts of its
-/// initiation set (the subgoal itself excluded), i.e. the expected share of starts that end at
-/// the subgoal. 1 for an option whose initiation set is only its subgoal.
+/// initiation set (the subgoal itself excluded, and the model's terminal states when it can tell
+/// them, `is_terminal(s)`: no option starts where the episode has ended; a task-independent option
+/// may hold the task's goal in its initiation set), i.e. the expected share of starts that end at
+/// the subgoal. 1 for an option without such a start.
 template <TabularModel Model>
 double option_reach_rate(const Model& model, const Option& option) {
   const std::vector<double> p = option_reach_probabilities(model, option);
@@ -136,6 +172,8 @@ double option_reach_rate(const Model& model, const Option& option) {
   int starts = 0;
   for (StateId s : option.initiation_set()) {
     if (s == option.subgoal()) continue;
+    if constexpr (requires { model.is_terminal(s); })
+      if (model.is_terminal(s)) continue;
     total += p[static_cast<std::size_t>(s)];
     ++starts;
   }
