@@ -274,7 +274,8 @@ nlohmann::json downstream_result_to_json(const options::DownstreamResult& r) {
   using namespace options;
   nlohmann::json tasks = nlohmann::json::array();
   for (const TaskInfo& t : r.tasks)
-    tasks.push_back(nlohmann::json::array({t.name, t.goal.row, t.goal.col, t.transfer, t.optimal_steps}));
+    tasks.push_back(
+        nlohmann::json::array({t.name, t.goal.row, t.goal.col, t.transfer, t.optimal_steps, t.converged_steps}));
   nlohmann::json results = nlohmann::json::array();
   for (const ConfigurationResult& c : r.results) {
     nlohmann::json curve = nlohmann::json::array();
@@ -300,7 +301,7 @@ options::DownstreamResult downstream_result_from_json(const nlohmann::json& j) {
   r.map_name = j.at("name").get<std::string>();
   for (const auto& t : j.at("tasks"))
     r.tasks.push_back({t.at(0).get<std::string>(), Cell{stored_int(t.at(1)), stored_int(t.at(2))}, t.at(3).get<bool>(),
-                       t.at(4).get<double>()});
+                       t.at(4).get<double>(), t.at(5).get<double>()});
   r.configurations = j.at("configurations").get<std::vector<std::string>>();
   r.detected = j.at("detected").get<std::vector<std::vector<SubgoalList>>>();
   r.oracle = j.at("oracle").get<SubgoalList>();

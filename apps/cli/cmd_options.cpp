@@ -54,7 +54,8 @@ struct OptionsCommandOptions {
   std::string construction = std::string(option_construction_name(OptionBuildConfig{}.construction));
   std::string initiation = std::string(initiation_kind_name(OptionBuildConfig{}.initiation));
   int k = OptionBuildConfig{}.nearest_k;
-  std::string policy = std::string(policy_mode_name(DownstreamConfig{}.policy));
+  // Options handed to other agents do not know the task: planned on the map's dynamics alone.
+  std::string policy = std::string(policy_mode_name(PolicyMode::task_independent));
   std::vector<std::string> params;
   std::string check;  // --check FILE: validate an options file instead of a run
   OutputFlags output = [] {
@@ -77,9 +78,12 @@ struct OptionsCommandOptions {
     v.real("slip", slip, ParamRange::closed(0, 1), "probability p that an action fails");
     v.choice("construction", construction, {"sutton-1999", "goal-excluding"},
              "option construction: sutton-1999 (options ignore the goal) or goal-excluding");
-    v.choice("initiation", initiation, {"region", "nearest"}, "initiation sets: region or nearest");
+    v.choice("initiation", initiation, {"region", "nearest", "room"},
+             "initiation sets: region, nearest (k states) or room (one option per room and subgoal)");
     v.integer("k", k, ParamRange::closed(1, 100'000), "k of --initiation nearest");
-    v.choice("option-policy", policy, {"learned", "planned"}, "learned (from the run's experience) or planned (exact)");
+    v.choice("option-policy", policy, {"task-independent", "planned", "learned"},
+             "task-independent (planned on the map's dynamics, blind to the goal), planned (exact for the map's own "
+             "task) or learned (from the run's experience)");
     v.texts("param", params,
             "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable; the keys: subgoal list "
             "--params SOURCE");
@@ -156,7 +160,7 @@ struct OptionsPlan {
   DetectionRunConfig detection;
   GridWorldConfig world;
   OptionBuildConfig build;
-  PolicyMode policy = PolicyMode::learned;
+  PolicyMode policy = PolicyMode::task_independent;
   OptionPolicyConfig policy_config;
   SourceParams params;
 };
@@ -215,7 +219,12 @@ std::vector<Built> build_option_sets(const OptionsPlan& plan, const GridWorld& e
     }
     b.options = build_options(b.subgoals, recorder.counts(), map->goal(), env.num_actions(), plan.build);
     OptionSet planned = b.options.options;
-    b.optimum = plan_option_policies(env, planned, plan.policy_config);
+    // Task-independent options are planned and valued on the dynamics without the goal, the
+    // others on the map's own task.
+    const bool independent = plan.policy == PolicyMode::task_independent;
+    const TaskIndependentModel dynamics(env);
+    b.optimum = independent ? plan_option_policies(dynamics, planned, plan.policy_config)
+                            : plan_option_policies(env, planned, plan.policy_config);
     if (plan.policy == PolicyMode::learned) {
       const OptionPolicyLearner learned =
           learn_option_policies(b.options.options, recorder.transitions(), plan.policy_config);
@@ -233,7 +242,8 @@ std::vector<Built> build_option_sets(const OptionsPlan& plan, const GridWorld& e
       b.greedy = b.optimum;
     }
     for (OptionId id = env.num_actions(); id < b.options.options.size(); ++id)
-      b.values.push_back(option_policy_values(env, b.options.options[id], plan.policy_config));
+      b.values.push_back(independent ? option_policy_values(dynamics, b.options.options[id], plan.policy_config)
+                                     : option_policy_values(env, b.options.options[id], plan.policy_config));
     all.push_back(std::move(b));
   }
   return all;

@@ -49,7 +49,10 @@ struct TrainOptions {
   std::string transfer_goals;
   bool no_detection_task = false;
   std::vector<std::string> params;
+  std::string use = std::string(option_use_name(OptionUse::actions));
+  bool interrupt = false;
   std::string preset;      // "" or sutton-1999 (docs/sutton-1999.md)
+  std::string regime;      // "" or a training_regime_names() entry (docs/when-options-help.md)
   std::string goal_sweep;  // "" (off), "all" or a sample size N (docs/goal-sweep.md)
   OutputFlags output;
   bool resume = false;
@@ -77,9 +80,19 @@ struct TrainOptions {
     v.real("wall-reward", config.world.wall_reward, ParamRange::closed(-1e12, 1e12), "reward of a wall bump");
     v.choice("construction", construction, {"sutton-1999", "goal-excluding"},
              "option construction: sutton-1999 (options ignore the goal) or goal-excluding");
-    v.choice("initiation", initiation, {"region", "nearest"}, "initiation sets: region or nearest");
+    v.choice("initiation", initiation, {"region", "nearest", "room"},
+             "initiation sets: region, nearest (k states) or room (one option per room and subgoal)");
     v.integer("k", config.build.nearest_k, ParamRange::closed(1, 100'000), "k of --initiation nearest");
-    v.choice("option-policy", policy, {"learned", "planned"}, "learned (from experience) or planned (exact, fixed)");
+    v.choice("option-policy", policy, {"learned", "planned", "task-independent"},
+             "learned (from experience), planned (exact for each task, fixed) or task-independent (planned on the "
+             "map's dynamics, blind to the goal, fixed)");
+    v.choice("option-use", use, {"actions", "exploration", "options-only"},
+             "how learners use options: actions (beside the primitives), exploration (only in exploratory picks) or "
+             "options-only (primitives only where no option starts)");
+    v.boolean("ground-truth-on-model", config.oracle_on_model,
+              "build the ground-truth options on the map's model graph (known map) instead of the detection run's "
+              "observed graph");
+    v.flag("interrupt", interrupt, "interrupt an option when choosing afresh is worth more (Sutton et al. 1999, 6)");
     v.real("discount", config.learner.sarsa.discount, ParamRange::closed(0, 1), "learner discount gamma");
     Schedule& schedule_of_learner = config.learner.sarsa.schedule;
     v.real("learning-rate", schedule_of_learner.learning_rate0, ParamRange::closed(1e-12, 1), "learner step size lr0");
@@ -97,12 +110,18 @@ struct TrainOptions {
     v.flag("no-detection-task", no_detection_task, "train on the transfer tasks only");
     v.real("tolerance", config.near_optimal_tolerance, ParamRange::open_closed(0, 10),
            "near-optimal tolerance (0.1 = within 10%)");
+    v.real("converged-within", config.convergence_multiple, ParamRange::closed(1, 1000),
+           "warn when a learner's mean over the last --window episodes is above this multiple of the optimal "
+           "expected steps");
     v.integer("window", config.near_optimal_window, ParamRange::closed(1, 1'000'000),
               "moving-average window of the near-optimal test, at most --episodes");
     v.texts("param", params,
             "source parameter SOURCE.KEY=VALUE (KEY=VALUE with one source); repeatable; the keys: subgoal list "
             "--params SOURCE");
     v.text("preset", preset, "named task family: sutton-1999 (the 1999 rooms benchmark; explicit flags override it)");
+    v.text("regime", regime,
+           "rewards and learner settings: default, goal-only, step-cost or sutton-1999 (docs/when-options-help.md; "
+           "explicit flags override it)");
     v.text("goal-sweep", goal_sweep,
            "every free cell as the goal (all) or a seeded sample of N cells in [1, 100000]; prints the per-source "
            "summary");
@@ -138,30 +157,13 @@ nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : 
 
 std::string fmt_interval(const Interval& i, int digits = 1) { return interval_text(i, digits); }
 
-/// `--preset sutton-1999`: every setting of `sutton_1999_config()` that the command line does not
-/// give explicitly (an explicit flag wins, so the paper's task stays one flag away from variants).
-void apply_preset(TrainOptions& o, const CLI::App& sub) {
-  if (o.preset.empty()) return;
-  if (o.preset != "sutton-1999")
-    throw ConfigError("preset", fmt::format("'{}' is not allowed; choose one of: sutton-1999", o.preset));
-  const DownstreamConfig p = sutton_1999_config();
+/// The rewards and learner settings of `p` (a preset's or a regime's), each unless its flag was given.
+void apply_regime_fields(TrainOptions& o, const CLI::App& sub, const DownstreamConfig& p) {
   DownstreamConfig& c = o.config;
   const auto unset = [&](const char* flag) { return sub.count(flag) == 0; };
-  if (unset("--envs")) o.envs = "four-rooms";
-  if (unset("--sources")) o.sources = "none";
-  if (unset("--learner")) {
-    o.learners.clear();
-    for (LearnerKind k : p.learners) o.learners += (o.learners.empty() ? "" : ",") + std::string(learner_name(k));
-  }
-  if (unset("--runs")) c.runs = p.runs;
-  if (unset("--episodes")) c.episodes = p.episodes;
-  if (unset("--slip")) c.world.slip = p.world.slip;
   if (unset("--step-reward")) c.world.step_reward = p.world.step_reward;
   if (unset("--goal-reward")) c.world.goal_reward = p.world.goal_reward;
   if (unset("--wall-reward")) c.world.wall_reward = p.world.wall_reward;
-  if (unset("--construction")) o.construction = std::string(option_construction_name(p.build.construction));
-  if (unset("--initiation")) o.initiation = std::string(initiation_kind_name(p.build.initiation));
-  if (unset("--option-policy")) o.policy = std::string(policy_mode_name(p.policy));
   const Schedule& sch = p.learner.sarsa.schedule;
   Schedule& to = c.learner.sarsa.schedule;
   if (unset("--discount")) c.learner.sarsa.discount = p.learner.sarsa.discount;
@@ -170,12 +172,46 @@ void apply_preset(TrainOptions& o, const CLI::App& sub) {
   if (unset("--epsilon")) to.epsilon0 = sch.epsilon0;
   if (unset("--epsilon-decay")) to.epsilon_decay = sch.epsilon_decay;
   if (unset("--min-epsilon")) to.min_epsilon = sch.min_epsilon;
-  if (unset("--initial-q")) o.initial_q = fmt::format("{}", p.learner.sarsa.initial_q);
-  if (unset("--no-detection-task")) o.no_detection_task = !p.detection_task;
-  if (unset("--transfer-goals") && unset("--goal-sweep")) {
-    o.transfer_goals.clear();
-    for (Cell cell : p.transfer_goals)
-      o.transfer_goals += fmt::format("{}{},{}", o.transfer_goals.empty() ? "" : ";", cell.row, cell.col);
+  if (unset("--initial-q"))
+    o.initial_q = p.initial_values == InitialValues::pessimistic ? std::string("pessimistic")
+                                                                 : fmt::format("{}", p.learner.sarsa.initial_q);
+}
+
+/// `--preset sutton-1999`: every setting of `sutton_1999_config()` that the command line does not
+/// give explicitly (an explicit flag wins, so the paper's task stays one flag away from variants);
+/// then `--regime`, whose rewards and learner settings replace the preset's.
+void apply_preset(TrainOptions& o, const CLI::App& sub) {
+  const auto unset = [&](const char* flag) { return sub.count(flag) == 0; };
+  if (!o.preset.empty()) {
+    if (o.preset != "sutton-1999")
+      throw ConfigError("preset", fmt::format("'{}' is not allowed; choose one of: sutton-1999", o.preset));
+    const DownstreamConfig p = sutton_1999_config();
+    DownstreamConfig& c = o.config;
+    if (unset("--envs")) o.envs = "four-rooms";
+    if (unset("--sources")) o.sources = "none";
+    if (unset("--learner")) {
+      o.learners.clear();
+      for (LearnerKind k : p.learners) o.learners += (o.learners.empty() ? "" : ",") + std::string(learner_name(k));
+    }
+    if (unset("--runs")) c.runs = p.runs;
+    if (unset("--episodes")) c.episodes = p.episodes;
+    if (unset("--slip")) c.world.slip = p.world.slip;
+    if (unset("--construction")) o.construction = std::string(option_construction_name(p.build.construction));
+    if (unset("--initiation")) o.initiation = std::string(initiation_kind_name(p.build.initiation));
+    if (unset("--option-policy")) o.policy = std::string(policy_mode_name(p.policy));
+    if (unset("--ground-truth-on-model")) c.oracle_on_model = p.oracle_on_model;
+    if (o.regime.empty()) apply_regime_fields(o, sub, p);
+    if (unset("--no-detection-task")) o.no_detection_task = !p.detection_task;
+    if (unset("--transfer-goals") && unset("--goal-sweep")) {
+      o.transfer_goals.clear();
+      for (Cell cell : p.transfer_goals)
+        o.transfer_goals += fmt::format("{}{},{}", o.transfer_goals.empty() ? "" : ";", cell.row, cell.col);
+    }
+  }
+  if (!o.regime.empty()) {
+    DownstreamConfig p;
+    apply_training_regime(p, parse_training_regime(o.regime));
+    apply_regime_fields(o, sub, p);
   }
 }
 
@@ -240,6 +276,8 @@ TrainPlan plan_train(const TrainOptions& o) {
   config.build.construction = parse_option_construction(o.construction);
   config.build.initiation = parse_initiation_kind(o.initiation);
   config.policy = parse_policy_mode(o.policy);
+  config.learner.use = parse_option_use(o.use);
+  config.learner.interrupt = o.interrupt;
   config.initial_values = o.initial_q == "pessimistic" ? InitialValues::pessimistic : InitialValues::given;
   if (config.initial_values == InitialValues::given) config.learner.sarsa.initial_q = parse_initial_q(o.initial_q);
   config.transfer_goals = parse_cells(o.transfer_goals);
@@ -381,6 +419,9 @@ nlohmann::json train_config_json(const TrainPlan& plan, const TrainOptions& o) {
         {"initiation", std::string(initiation_kind_name(config.build.initiation))},
         {"k", config.build.nearest_k},
         {"policy", std::string(policy_mode_name(config.policy))},
+        {"use", std::string(option_use_name(config.learner.use))},
+        {"ground_truth_on_model", config.oracle_on_model},
+        {"interrupt", config.learner.interrupt},
         {"option_discount", config.learner.option_policy.discount},
         {"option_learning_rate", config.learner.option_policy.learning_rate},
         {"replay_passes", config.learner.option_policy.replay_passes}}},
@@ -394,6 +435,8 @@ nlohmann::json train_config_json(const TrainPlan& plan, const TrainOptions& o) {
         {"epsilon_decay", sch.epsilon_decay},
         {"min_epsilon", sch.min_epsilon}}},
       {"near_optimal", {{"tolerance", config.near_optimal_tolerance}, {"window", config.near_optimal_window}}},
+      {"converged_within", config.convergence_multiple},
+      {"regime", o.regime},
       {"transfer", config.transfer_tasks},
       {"preset", o.preset},
       {"goal_sweep", o.goal_sweep},
@@ -478,6 +521,46 @@ std::vector<std::vector<std::string>> room_rows(const TrainPlan& plan, const Dow
   return rows;
 }
 
+/// The training setting in one line: what a versus-primitives result holds under.
+std::string setting_text(const TrainPlan& plan, const TrainOptions& o) {
+  const DownstreamConfig& c = plan.config;
+  const Schedule& sch = c.learner.sarsa.schedule;
+  const std::string epsilon = sch.epsilon_decay == 0.0
+                                  ? fmt::format("epsilon {:g}", sch.epsilon0)
+                                  : fmt::format("epsilon {:g} decaying to {:g}", sch.epsilon0, sch.min_epsilon);
+  return fmt::format(
+      "{}rewards {:g} per step, {:g} at the goal, {:g} per bump; slip {:g}; gamma {:g}, step size {:g}, {}, initial Q "
+      "{:g}; options used as {}{}",
+      o.regime.empty() ? "" : "regime " + o.regime + ": ", c.world.step_reward, c.world.goal_reward,
+      c.world.wall_reward, c.world.slip, c.learner.sarsa.discount, sch.learning_rate0, epsilon, c.initial_q(),
+      option_use_name(c.learner.use), c.learner.interrupt ? ", interrupted" : "");
+}
+
+/// The learners that have not converged (`unconverged`): into the room's JSON, and one warning line
+/// each under its tables, since a gain over such a learner is not a result.
+void add_convergence_warnings(const TrainPlan& plan, const DownstreamResult& r, nlohmann::json& ej, TrainReport& out) {
+  const DownstreamConfig& config = plan.config;
+  ej["unconverged"] = nlohmann::json::array();
+  for (const Unconverged& u : unconverged(r, config)) {
+    const std::string learner(learner_name(u.learner));
+    const TaskInfo& worst = r.tasks[u.worst];
+    ej["unconverged"].push_back({{"options_from", u.options_from},
+                                 {"learner", learner},
+                                 {"tasks", u.tasks},
+                                 {"of_tasks", u.of_tasks},
+                                 {"worst_task", worst.name},
+                                 {"worst_final_steps", u.worst_final},
+                                 {"worst_converged_steps", u.worst_optimal}});
+    out.table += fmt::format(
+        "warning: {} with {} has not converged at {} of {} tasks: its last {} episodes average more than {:g} x the "
+        "expected steps of the optimal policy explored at its final epsilon (worst: {}, {:.1f} against {:.1f}); a gain "
+        "over it is not a result\n",
+        u.options_from, learner, u.tasks, u.of_tasks, config.near_optimal_window, config.convergence_multiple,
+        worst.name, u.worst_final, u.worst_optimal);
+  }
+  if (!ej["unconverged"].empty()) out.table += "\n";
+}
+
 /// A goal sweep's summary replaces the per-task table (one row per goal would be unreadable).
 void add_sweep_summary(const TrainPlan& plan, std::size_t m, const DownstreamResult& r, nlohmann::json& ej,
                        TrainReport& out) {
@@ -523,6 +606,7 @@ void add_sweep_summary(const TrainPlan& plan, std::size_t m, const DownstreamRes
       "mean steps per episode entirely below primitives'\n",
       r.map_name, r.tasks.size(), config.runs, config.episodes);
   out.table += format_table(sweep_rows) + "\n";
+  add_convergence_warnings(plan, r, ej, out);
   out.report.tables.push_back({fmt::format("sweep-{}", m),
                                r.map_name + " goal sweep",
                                sweep_rows.front(),
@@ -553,15 +637,17 @@ void add_room_tables(const TrainPlan& plan, const TrainOptions& o, std::size_t m
   }
   out.table += fmt::format("{}: {} runs x {} episodes, learners {}, option policies {}, initiation {}\n", r.map_name,
                            config.runs, config.episodes, o.learners, o.policy, o.initiation);
+  out.table += "  setting: " + setting_text(plan, o) + "\n";
   for (const TaskInfo& t : r.tasks)
-    out.table += fmt::format("  task {}: goal ({},{}), optimal expected steps {:.2f}\n", t.name, t.goal.row, t.goal.col,
-                             t.optimal_steps);
+    out.table += fmt::format("  task {}: goal ({},{}), optimal expected steps {:.2f} ({:.2f} at the final epsilon)\n",
+                             t.name, t.goal.row, t.goal.col, t.optimal_steps, t.converged_steps);
   out.table += format_table(rows) + "\n";
   out.table += fmt::format(
       "{}: versus primitives over the {} tasks (ratio = steps per episode with the options / with "
       "primitives; faster = non-overlapping intervals)\n",
       r.map_name, r.tasks.size());
   out.table += format_table(versus_rows) + "\n";
+  add_convergence_warnings(plan, r, ej, out);
   out.report.tables.push_back({fmt::format("room-{}", m),
                                r.map_name,
                                rows.front(),
@@ -589,7 +675,8 @@ nlohmann::json room_json(const TrainPlan& plan, std::size_t m, const DownstreamR
     ej["tasks"].push_back({{"name", t.name},
                            {"goal", {t.goal.row, t.goal.col}},
                            {"transfer", t.transfer},
-                           {"optimal_steps", t.optimal_steps}});
+                           {"optimal_steps", t.optimal_steps},
+                           {"converged_steps", t.converged_steps}});
   const std::vector<std::string>& sources = plan.config.sources;
   for (std::size_t run = 0; run < r.detected.size(); ++run) {
     nlohmann::json per = nlohmann::json::object();

@@ -312,7 +312,8 @@ void bind_build_options(py::module_& m) {
       },
       py::arg("subgoals"), py::arg("graph"), py::arg("goal").none(true), py::arg("num_actions"),
       py::arg("initiation") = "region", py::arg("nearest_k") = 25, py::arg("construction") = "sutton-1999",
-      R"doc(One option per subgoal, initiation sets by 'region' or 'nearest' (k states) on the graph.
+      R"doc(One option per subgoal, initiation sets by 'region' or 'nearest' (k states) on the graph, or one per
+room and subgoal next to it ('room': Sutton, Precup & Singh's two options per room).
 
 goal is the task's goal: one state id, a sequence of state ids (a goal made of several states, such
 as one cell under every heading), or None when the options are built for tasks not known yet.
@@ -320,7 +321,7 @@ construction 'sutton-1999' (the default) ignores the goal: every subgoal gets it
 goal is an ordinary state; 'goal-excluding' skips a subgoal that is a goal state and keeps every
 goal state out of the initiation sets and the paths to the subgoals.
 Returns (OptionSet, info) with info['built'], ['skipped_goal'], ['skipped_empty']. Policies start
-uniform: plan_option_policies or learn_option_policies set them.)doc");
+uniform: plan_option_policies (task-independent by default) or learn_option_policies set them.)doc");
 }
 
 /// Building options from subgoals, their policies, the file format.
@@ -380,11 +381,16 @@ void bind_option_building(py::module_& m) {
 
   m.def(
       "plan_option_policies",
-      [](const GridEnv& env, OptionSet& options, double discount) {
-        plan_option_policies(env.world(), options, policy_config(discount, 0.1, 10));
+      [](const GridEnv& env, OptionSet& options, double discount, bool task_independent) {
+        if (task_independent)
+          plan_option_policies(TaskIndependentModel(env.world()), options, policy_config(discount, 0.1, 10));
+        else
+          plan_option_policies(env.world(), options, policy_config(discount, 0.1, 10));
       },
-      py::arg("env"), py::arg("options"), py::arg("discount") = 0.95,
-      "Sets every subgoal option's policy by value iteration on the GridEnv's model (in place).");
+      py::arg("env"), py::arg("options"), py::arg("discount") = 0.95, py::kw_only(), py::arg("task_independent") = true,
+      "Sets every subgoal option's policy by value iteration on the GridEnv's model (in place). "
+      "task_independent=True (the default) plans on the map's dynamics with the goal an ordinary cell, so the "
+      "options do not know the task; False plans for the env's own task (the goal ends the option's way there).");
   m.def(
       "learn_option_policies",
       [](OptionSet& options, const IntArray& state, const IntArray& action, const RealArray& reward,
@@ -442,26 +448,31 @@ void bind_option_learner(py::module_& m) {
 
 OptionLearner(options, kind='intra-option-sarsa', discount=0.9, schedule='default', epsilon=None,
               epsilon_decay=None, learning_rate=None, learning_rate_decay=None, initial_q=0.0,
-              learn_option_policies=True, option_values=None)
-kind: 'intra-option-sarsa', 'intra-option-q', 'smdp-sarsa' or 'smdp-q'. The learner executes options
+              learn_option_policies=True, option_values=None, use='actions', interrupt=False)
+kind: 'intra-option-sarsa', 'intra-option-q', 'smdp-sarsa' or 'smdp-q'. use: 'actions' (options beside the
+primitives), 'exploration' (options only in exploratory picks) or 'options-only'; interrupt=True stops an
+option where choosing afresh is worth more (needs act/learn, not choose_option). The learner executes options
 itself and returns primitive actions from act(); drive it with subgoal.run_episode(env, learner, rng)
 or by hand in the library's order: act(s), env.step, act(s') unless terminated, learn(...).)doc")
       .def(py::init([](const OptionSet& options, const std::string& kind, double discount, const std::string& schedule,
                        const py::object& epsilon, const py::object& epsilon_decay, const py::object& learning_rate,
                        const py::object& learning_rate_decay, double initial_q, bool learn_policies,
-                       const py::object& option_values) {
+                       const py::object& option_values, const std::string& use, bool interrupt) {
              OptionLearnerConfig c;
              c.kind = parse_learner(kind);
              c.sarsa =
                  make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, initial_q);
              c.learn_option_policies = learn_policies;
+             c.use = parse_option_use(use);
+             c.interrupt = interrupt;
              if (option_values.is_none()) return OptionLearner(options, c);
              return OptionLearner(options, c, option_values.cast<const OptionPolicyLearner&>());
            }),
            py::arg("options"), py::arg("kind") = "intra-option-sarsa", py::arg("discount") = 0.9,
            py::arg("schedule") = "default", py::arg("epsilon") = py::none(), py::arg("epsilon_decay") = py::none(),
            py::arg("learning_rate") = py::none(), py::arg("learning_rate_decay") = py::none(),
-           py::arg("initial_q") = 0.0, py::arg("learn_option_policies") = true, py::arg("option_values") = py::none())
+           py::arg("initial_q") = 0.0, py::arg("learn_option_policies") = true, py::arg("option_values") = py::none(),
+           py::arg("use") = "actions", py::arg("interrupt") = false)
       .def(
           "begin_episode",
           [](OptionLearner& l, long long s) {
@@ -506,12 +517,13 @@ or by hand in the library's order: act(s), env.step, act(s') unless terminated, 
               end = End::terminated;
             else if (ended_by == "truncated")
               end = End::truncated;
-            else if (ended_by == "option_terminated" || ended_by == "primitive" || ended_by == "step_limit")
+            else if (ended_by == "option_terminated" || ended_by == "primitive" || ended_by == "step_limit" ||
+                     ended_by == "interrupted")
               end = End::ended;
             else
               throw py::value_error(
                   fmt::format("ended_by: '{}' is not one of primitive, option_terminated, episode_terminated, "
-                              "truncated, step_limit",
+                              "truncated, step_limit, interrupted",
                               ended_by));
             if (terminated) end = End::terminated;  // e.g. a primitive that reached the goal
             const int n = l.options().num_states(), na = l.options().num_actions();
@@ -551,7 +563,16 @@ episode terminated), terminated / truncated = the wrapper's flags. See subgoal.r
           "options", [](const OptionLearner& l) { return l.options(); }, "A copy of the option set.")
       .def_property_readonly("epsilon", &OptionLearner::epsilon)
       .def_property_readonly("episode", &OptionLearner::episode)
-      .def_property_readonly("option_starts", [](const OptionLearner& l) { return to_numpy(l.option_starts()); });
+      .def_property_readonly("option_starts", [](const OptionLearner& l) { return to_numpy(l.option_starts()); })
+      .def(
+          "available",
+          [](const OptionLearner& l, long long s) {
+            const auto ids = l.available(checked_state(s, l.options().num_states(), "state"));
+            return to_numpy(std::vector<OptionId>(ids.begin(), ids.end()));
+          },
+          py::arg("state"),
+          "The options this learner offers in s (use='options-only' leaves out the primitives where an option "
+          "starts).");
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 usage: python3 train_table.py DIR/results.json [EPISODE ...]
 Prints, per environment, task and learner, the mean steps of episode e over the runs with its 95%
 Student-t interval (as `subgoal train` computes it, column `curve`) at the given episode counts, the
-mean steps per episode over all episodes (area) and "faster" when the option set's area interval
-lies entirely below primitives'. With a goal sweep it prints the goal-sweep summary instead: goals
+mean steps per episode over all episodes (area), the mean over the last --window episodes
+(`final_steps`), and "faster" when the option set's interval lies entirely below primitives'. With a goal sweep it prints the goal-sweep summary instead: goals
 beaten, the share with its Wilson interval, the median ratio (no interval) and the geometric-mean
 ratio with its Student-t 95% interval (over goals, of ln ratio), as `subgoal train` prints them.
 """
@@ -41,19 +41,23 @@ def main():
                 t = tasks[task["name"]]
                 print(f"**{task['name']}** goal ({t['goal'][0]},{t['goal'][1]}), {learner}, "
                       f"optimal expected steps {t['optimal_steps']:.1f}\n")
+                window = doc["config"]["near_optimal"]["window"]
                 print("| options from | " + " | ".join(f"episode {e}" for e in episodes) +
-                      " | all episodes (mean steps/episode) |")
-                print("|---|" + "---|" * (len(episodes) + 1))
-                for r in rows:
-                    c = r["curve"]
-                    cells = [interval(c["mean"][e - 1], c["lo"][e - 1], c["hi"][e - 1]) for e in episodes]
-                    a = r["area_under_curve"]
+                      f" | all episodes (mean steps/episode) | last {window} episodes |")
+                print("|---|" + "---|" * (len(episodes) + 2))
+
+                def versus(r, key):
+                    a, p = r[key], prim[(r["task"], learner)][key]
                     text = interval(a["mean"], a["lo"], a["hi"])
-                    p = prim[(r["task"], learner)]["area_under_curve"]
                     if r["options_from"] != "primitives" and a["hi"] is not None and p["lo"] is not None \
                             and a["hi"] < p["lo"]:
                         text += " **faster**"
-                    print(f"| {r['options_from']} | " + " | ".join(cells) + f" | {text} |")
+                    return text
+                for r in rows:
+                    c = r["curve"]
+                    cells = [interval(c["mean"][e - 1], c["lo"][e - 1], c["hi"][e - 1]) for e in episodes]
+                    print(f"| {r['options_from']} | " + " | ".join(cells) +
+                          f" | {versus(r, 'area_under_curve')} | {versus(r, 'final_steps')} |")
                 print()
 
 

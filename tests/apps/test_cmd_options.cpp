@@ -53,7 +53,8 @@ TEST_CASE("subgoal options writes JSON and a PNG per option") {
   CHECK(file.info.provenance.producer == "subgoal options");
   CHECK(file.info.provenance.name == "free-energy");
   CHECK(file.info.provenance.settings.at("seed") == "3");
-  CHECK(file.info.provenance.settings.at("option_policy") == "learned");
+  // Options handed to other agents do not know the task by default.
+  CHECK(file.info.provenance.settings.at("option_policy") == "task-independent");
   CHECK(static_cast<int>(file.info.values.size()) == file.options.num_extended());
   const json summary = read_json(dir + "/options.json");
   CHECK(summary["sources"].size() == 2);

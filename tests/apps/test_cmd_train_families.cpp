@@ -33,7 +33,10 @@ TEST_CASE("train --preset sutton-1999: the paper's settings, explicit flags win"
   CHECK(c["learner"]["learning_rate0"] == 0.125);
   CHECK(c["learner"]["epsilon0"] == 0.1);
   CHECK(c["learners"] == nlohmann::json::array({"smdp-q", "intra-option-q"}));
-  CHECK(c["options"]["policy"] == "planned");
+  CHECK(c["options"]["policy"] == "task-independent");
+  CHECK(c["options"]["initiation"] == "room");  // the paper's eight options
+  CHECK(c["options"]["use"] == "actions");
+  CHECK(c["options"]["interrupt"] == false);
   CHECK(c["detection_task"] == false);
   const nlohmann::json& tasks = doc["envs"][0]["tasks"];
   REQUIRE(tasks.size() == 2);

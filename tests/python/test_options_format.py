@@ -85,7 +85,9 @@ def reach_rate(grid, option, slip):
     by iterating the absorbing chain of the option's policy (uniform over its listed actions)."""
     goal, init = option["subgoal"]["state"], set(option["initiation"])
     beta, policy = option["termination"], {row["state"]: row["actions"] for row in option["policy"]}
-    starts = [s for s in option["initiation"] if s != goal]
+    # No option starts at the task's goal (the episode has ended there), though a task-independent
+    # option may hold it in its initiation set.
+    starts = [s for s in option["initiation"] if s != goal and grid.cells[s] != grid.goal]
     chains = {s: [(1.0 / len(policy[s]) * p, nxt, done) for a in policy[s] for p, nxt, done in grid.outcomes(s, a, slip)]
               for s in starts}
     reach = {s: 0.0 for s in init}
@@ -160,7 +162,7 @@ def test_every_writer_matches_the_schema_and_loads(validator, four_rooms_export,
     with open(files[0]) as f:
         cli_doc = json.load(f)
     assert cli_doc["source"]["producer"] == "subgoal options"
-    assert cli_doc["source"]["settings"]["option_policy"] == "learned"
+    assert cli_doc["source"]["settings"]["option_policy"] == "task-independent"
     assert all(len(o["values"]) == 104 for o in cli_doc["options"])
 
 

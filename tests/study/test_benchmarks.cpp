@@ -177,7 +177,113 @@ TEST_CASE("default training setting: ground-truth options beat primitives on fou
   for (double ratio : rows[0].ratio) CHECK(ratio < 1.0);
 }
 
+TEST_CASE("training regimes: the settings third-party agents ship with, by name") {
+  CHECK(training_regime_names().size() == 4);
+  DownstreamConfig c;
+  apply_training_regime(c, parse_training_regime("goal-only"));
+  CHECK(c.world.step_reward == 0.0);
+  CHECK(c.world.wall_reward == 0.0);
+  CHECK(c.world.goal_reward == 1.0);
+  CHECK(c.learner.sarsa.discount == 0.99);
+  CHECK(c.initial_q() == 0.0);
+  CHECK(c.learner.sarsa.schedule.epsilon(0) == 0.1);
+  CHECK(c.learner.sarsa.schedule.epsilon(500) == 0.1);  // constant
+  CHECK(c.learner.sarsa.schedule.learning_rate(10000) == 0.1);
+  apply_training_regime(c, parse_training_regime("step-cost"));
+  CHECK(c.world.step_reward == -1.0);
+  CHECK(c.world.goal_reward == 0.0);
+  CHECK(c.initial_q() == 0.0);  // Q = 0 is optimistic under a step cost, as third-party agents start
+  apply_training_regime(c, parse_training_regime("default"));
+  CHECK(c.world.step_reward == DownstreamConfig{}.world.step_reward);
+  CHECK(c.initial_q() == DownstreamConfig{}.initial_q());
+  apply_training_regime(c, parse_training_regime("sutton-1999"));
+  CHECK(c.learner.sarsa.schedule.learning_rate0 == 0.125);
+  CHECK(c.world.slip == DownstreamConfig{}.world.slip);  // a regime leaves the slip alone
+  CHECK_THROWS_AS(parse_training_regime("sparse"), ConfigError);
+}
+
+TEST_CASE("expected steps of the explored optimal policy, by hand on the corridor") {
+  // 0 S 1 2 3 4 G, no slip. Greedy: right, 4 steps. Uniform (epsilon 1): at 0 three of four moves
+  // stay, inside two of four; T0 = 4 + T1, Ti = 2 + (T(i-1) + T(i+1)) / 2, T4 = 0 give T0 = 40.
+  GridWorldConfig deterministic;
+  deterministic.slip = 0.0;
+  const GridWorld env(GridMap::parse("name corridor\n#######\n#S...G#\n#######\n", "<corridor>"), deterministic);
+  CHECK(epsilon_greedy_expected_steps(env, 0.0) == doctest::Approx(4.0));
+  CHECK(optimal_expected_steps(env) == doctest::Approx(4.0));
+  CHECK(epsilon_greedy_expected_steps(env, 1.0) == doctest::Approx(40.0));
+  const double some = epsilon_greedy_expected_steps(env, 0.1);
+  CHECK(some > 4.0);
+  CHECK(some < epsilon_greedy_expected_steps(env, 0.2));
+  CHECK_THROWS_AS(epsilon_greedy_expected_steps(env, 1.5), ConfigError);
+}
+
+TEST_CASE("unconverged learners: last-window mean above the multiple of the converged steps, by hand") {
+  DownstreamResult r;
+  // Optimal 8 and 15 steps; 10 and 20 with the final episode's exploration (the reference).
+  r.tasks = {{"a", {1, 1}, false, 8.0, 10.0}, {"b", {1, 2}, true, 15.0, 20.0}};
+  const auto result = [](std::size_t task, const char* from, double final_mean) {
+    ConfigurationResult c;
+    c.task = task;
+    c.options_from = from;
+    c.learner = LearnerKind::smdp_q_learning;
+    c.final_steps = Interval{final_mean, final_mean, final_mean};
+    return c;
+  };
+  r.results = {result(0, "primitives", 16.0), result(0, "ground-truth", 14.0), result(1, "primitives", 29.0),
+               result(1, "ground-truth", 31.0)};
+  DownstreamConfig config;  // multiple 1.5: limits 15 and 30
+  const std::vector<Unconverged> u = unconverged(r, config);
+  REQUIRE(u.size() == 2);
+  CHECK(u[0].options_from == "primitives");
+  CHECK(u[0].tasks == 1);
+  CHECK(u[0].of_tasks == 2);
+  CHECK(u[0].worst == 0);
+  CHECK(u[0].worst_final == 16.0);
+  CHECK(u[1].options_from == "ground-truth");
+  CHECK(u[1].worst == 1);
+  config.convergence_multiple = 2.0;
+  CHECK(unconverged(r, config).empty());
+  config.convergence_multiple = 0.5;
+  CHECK_THROWS_AS(config.validate(), ConfigError);
+}
+
 TEST_SUITE("slow") {
+  TEST_CASE("the paper's eight options beat primitives at G1 and G2 over the run and its last 50 episodes") {
+    // 100 runs x 1000 episodes, so that primitives have converged (their last 50 episodes are
+    // within 1.3x of the optimum); SMDP Q-learning uses the options as actions, intra-option
+    // Q-learning interrupts them (docs/sutton-1999.md).
+    SourceRegistry registry;
+    register_core_sources(registry);
+    DownstreamConfig c = sutton_1999_config();
+    REQUIRE(c.build.initiation == InitiationKind::room);
+    REQUIRE(c.policy == PolicyMode::task_independent);
+    c.runs = 100;
+    c.episodes = 1000;
+    for (const bool interrupt : {false, true}) {
+      const LearnerKind kind = interrupt ? LearnerKind::intra_option_q_learning : LearnerKind::smdp_q_learning;
+      c.learners = {kind};
+      c.learner.interrupt = interrupt;
+      const DownstreamResult r = run_downstream(load_benchmark_room("four-rooms"), registry, c);
+      for (std::size_t task = 0; task < 2; ++task) {
+        const ConfigurationResult& primitives = *r.find(task, "primitives", kind);
+        const ConfigurationResult& hallways = *r.find(task, "ground-truth", kind);
+        CHECK(hallways.options_built.front() == 8);
+        const auto last = [](const ConfigurationResult& x) {
+          std::vector<double> means;
+          for (const std::vector<double>& run : x.steps)
+            means.push_back(area_under_curve(std::span<const double>(run).last(50)));
+          return mean_interval(means);
+        };
+        const Interval p_last = last(primitives), h_last = last(hallways);
+        MESSAGE(r.tasks[task].name, " ", learner_name(kind), ": all ", hallways.area.mean, " vs ", primitives.area.mean,
+                "; last 50 ", h_last.mean, " [", h_last.lo, ", ", h_last.hi, "] vs ", p_last.mean, " [", p_last.lo,
+                ", ", p_last.hi, "]");
+        CHECK(options_beat_primitives(hallways.area, primitives.area));
+        CHECK(options_beat_primitives(h_last, p_last));
+      }
+    }
+  }
+
   TEST_CASE("default training setting: ground-truth options beat primitives on average over every goal (goal sweep)") {
     SourceRegistry registry;
     register_core_sources(registry);

@@ -66,17 +66,21 @@ class OptionsWrapper:
     ``R = sum_i discount**i r_i`` and ``info['duration']`` = the number of primitive steps (the SMDP
     quantities). Per primitive step the draws are those of the library's ``execute_option``: the
     policy draw, the env step, then (unless the episode terminated) the termination draw.
-    ``info['ended_by']`` is 'primitive', 'option_terminated', 'episode_terminated', 'truncated'
-    or 'step_limit' (``max_option_steps`` reached). Starting an option outside its initiation set
+    ``info['ended_by']`` is 'primitive', 'option_terminated', 'episode_terminated', 'truncated',
+    'step_limit' (``max_option_steps`` reached) or 'interrupted' (see ``interrupt``). Starting an option outside its initiation set
     raises ValueError; ``action_mask(obs)`` tells which actions are available.
     ``info['steps']`` lists the primitive steps ``(s, a, r, s2)`` the action took, so that a
     learner sees every one (``OptionLearner.learn_option``, ``run_option_episode``).
     ``rng``: draw from this ``subgoal.Rng`` (e.g. one shared with the env and a learner) instead
     of the wrapper's own; ``reset(seed=)`` then leaves it alone.
+    ``interrupt``: a callable ``interrupt(state, action) -> bool`` asked at every state an option
+    reaches without terminating (Sutton, Precup & Singh 1999, section 6). True stops the option
+    there, ``ended_by`` 'interrupted', and the agent chooses again. Give it your agent's rule, e.g.
+    "the option's value at that state is below the best available action's".
     """
 
     def __init__(self, env, options, discount: float = 0.9, max_option_steps: int | None = None,
-                 seed: int = 0, rng: Rng | None = None):
+                 seed: int = 0, rng: Rng | None = None, interrupt=None):
         if not 0.0 <= discount <= 1.0:
             raise ValueError(f"discount: {discount} is outside [0, 1]")
         if max_option_steps is not None and max_option_steps < 1:
@@ -87,6 +91,7 @@ class OptionsWrapper:
         self.options = options
         self.discount = float(discount)
         self.max_option_steps = max_option_steps
+        self.interrupt = interrupt
         self.num_primitives = options.num_actions
         self.num_actions = len(options)
         self.action_space = Discrete(self.num_actions)
@@ -151,6 +156,9 @@ class OptionsWrapper:
                 break
             if self.max_option_steps is not None and duration >= self.max_option_steps:
                 ended = "step_limit"
+                break
+            if self.interrupt is not None and self.interrupt(s, k):
+                ended = "interrupted"
                 break
         self._obs = s
         info = dict(info)

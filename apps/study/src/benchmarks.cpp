@@ -1,10 +1,12 @@
 #include "subgoal/study/benchmarks.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "subgoal/error.hpp"
 #include "subgoal/random.hpp"
@@ -24,8 +26,9 @@ DownstreamConfig sutton_1999_config() {
   config.world.goal_reward = 1.0;
   config.world.wall_reward = 0.0;
   config.build.construction = OptionConstruction::sutton_1999;
-  config.build.initiation = InitiationKind::region;
-  config.policy = PolicyMode::planned;
+  config.build.initiation = InitiationKind::room;  // the paper's eight hallway options, two per room
+  config.policy = PolicyMode::task_independent;    // the paper's hand-given shortest paths to the hallway
+  config.oracle_on_model = true;                   // options given by hand: the map is known
   config.learner.sarsa.discount = 0.9;
   config.learner.sarsa.initial_q = 0.0;  // the paper's; also the pessimistic value of 0 per step
   config.initial_values = InitialValues::given;
@@ -38,6 +41,57 @@ DownstreamConfig sutton_1999_config() {
   config.transfer_goals = {sutton_1999_hallway_goal, sutton_1999_room_goal};
   config.seed = 1;
   return config;
+}
+
+namespace {
+constexpr std::array<std::string_view, 4> regime_names = {"default", "goal-only", "step-cost", "sutton-1999"};
+}
+
+std::span<const std::string_view> training_regime_names() noexcept { return regime_names; }
+
+TrainingRegime parse_training_regime(std::string_view name) {
+  for (std::size_t i = 0; i < regime_names.size(); ++i)
+    if (regime_names[i] == name) return static_cast<TrainingRegime>(i);
+  throw ConfigError("regime",
+                    fmt::format("'{}' is not allowed; choose one of: {}", name, fmt::join(regime_names, ", ")));
+}
+
+void apply_training_regime(DownstreamConfig& config, TrainingRegime regime) {
+  const DownstreamConfig defaults;
+  Schedule& schedule = config.learner.sarsa.schedule;
+  switch (regime) {
+    case TrainingRegime::library_default:
+      config.world.step_reward = defaults.world.step_reward;
+      config.world.goal_reward = defaults.world.goal_reward;
+      config.world.wall_reward = defaults.world.wall_reward;
+      config.learner.sarsa = defaults.learner.sarsa;
+      config.initial_values = defaults.initial_values;
+      return;
+    case TrainingRegime::sutton_1999: {
+      const DownstreamConfig paper = sutton_1999_config();
+      config.world.step_reward = paper.world.step_reward;
+      config.world.goal_reward = paper.world.goal_reward;
+      config.world.wall_reward = paper.world.wall_reward;
+      config.learner.sarsa = paper.learner.sarsa;
+      config.initial_values = paper.initial_values;
+      return;
+    }
+    case TrainingRegime::goal_only:
+    case TrainingRegime::step_cost:
+      break;
+  }
+  const bool cost = regime == TrainingRegime::step_cost;
+  config.world.step_reward = cost ? -1.0 : 0.0;
+  config.world.wall_reward = cost ? -1.0 : 0.0;
+  config.world.goal_reward = cost ? 0.0 : 1.0;
+  config.learner.sarsa.discount = 0.99;
+  config.learner.sarsa.initial_q = 0.0;
+  config.initial_values = InitialValues::given;
+  schedule.learning_rate0 = 0.1;
+  schedule.learning_rate_decay = 0.0;
+  schedule.epsilon0 = 0.1;
+  schedule.epsilon_decay = 0.0;
+  schedule.min_epsilon = 0.0;
 }
 
 std::vector<Cell> goal_sweep_goals(const GridMap& map, int sample, std::uint64_t seed) {

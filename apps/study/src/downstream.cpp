@@ -77,6 +77,8 @@ void DownstreamConfig::validate() const {
   learner.validate();
   if (transfer_tasks < 0 || transfer_tasks > 3)
     throw ConfigError("transfer", fmt::format("{} is outside [0, 3]", transfer_tasks));
+  if (!(convergence_multiple >= 1.0 && convergence_multiple <= 1000.0))
+    throw ConfigError("converged-within", fmt::format("{} is outside [1, 1000]", convergence_multiple));
   if (!(near_optimal_tolerance > 0.0 && near_optimal_tolerance <= 10.0))
     throw ConfigError("near-optimal-tolerance", fmt::format("{} is outside (0, 10]", near_optimal_tolerance));
   if (near_optimal_window < 1 || near_optimal_window > episodes)
@@ -95,7 +97,37 @@ const ConfigurationResult* DownstreamResult::find(std::size_t task, std::string_
   return nullptr;
 }
 
-double optimal_expected_steps(const GridWorld& env) {
+std::vector<Unconverged> unconverged(const DownstreamResult& result, const DownstreamConfig& config) {
+  std::vector<Unconverged> out;
+  for (const ConfigurationResult& c : result.results) {
+    auto it = std::find_if(out.begin(), out.end(), [&](const Unconverged& u) {
+      return u.options_from == c.options_from && u.learner == c.learner;
+    });
+    if (it == out.end()) {
+      out.push_back({c.options_from, c.learner, 0, 0, 0, 0.0, 0.0});
+      it = out.end() - 1;
+    }
+    const double optimal = result.tasks[c.task].converged_steps;
+    ++it->of_tasks;
+    if (!(c.final_steps.mean > config.convergence_multiple * optimal)) continue;
+    const bool worse = it->tasks == 0 || c.final_steps.mean / optimal > it->worst_final / it->worst_optimal;
+    ++it->tasks;
+    if (worse) {
+      it->worst = c.task;
+      it->worst_final = c.final_steps.mean;
+      it->worst_optimal = optimal;
+    }
+  }
+  std::erase_if(out, [](const Unconverged& u) { return u.tasks == 0; });
+  return out;
+}
+
+namespace {
+
+/// Expected steps to the goal per state: the optimum over all policies (stochastic shortest path,
+/// unit cost per step, to 1e-10), then, for epsilon > 0, the policy that is epsilon-greedy in those
+/// values (greedy ties split evenly; exploration uniform over every action), evaluated exactly.
+std::vector<double> expected_steps_per_state(const GridWorld& env, double epsilon) {
   const int n = env.num_states();
   const int na = env.num_actions();
   std::vector<std::vector<Outcome>> outcomes(static_cast<std::size_t>(n * na));
@@ -121,23 +153,55 @@ double optimal_expected_steps(const GridWorld& env) {
   std::vector<double> steps(static_cast<std::size_t>(n), 0.0);
   for (StateId s = 0; s < n; ++s)
     if (!reaches[static_cast<std::size_t>(s)]) steps[static_cast<std::size_t>(s)] = inf;
+  const auto action_total = [&](const std::vector<double>& t, StateId s, ActionId a) {
+    double total = 1.0;
+    for (const Outcome& o : outcomes[static_cast<std::size_t>(s * na + a)])
+      if (!o.terminated) total += o.probability * t[static_cast<std::size_t>(o.next_state)];
+    return total;
+  };
   // Stochastic shortest path, unit cost per step: T(s) = min_a 1 + sum_{s' not terminal} p T(s').
   for (int sweep = 0; sweep < 1'000'000; ++sweep) {
     double change = 0.0;
     for (StateId s = 0; s < n; ++s) {
       if (env.is_terminal(s) || !reaches[static_cast<std::size_t>(s)]) continue;
       double best = inf;
-      for (ActionId a = 0; a < na; ++a) {
-        double total = 1.0;
-        for (const Outcome& o : outcomes[static_cast<std::size_t>(s * na + a)])
-          if (!o.terminated) total += o.probability * steps[static_cast<std::size_t>(o.next_state)];
-        best = std::min(best, total);
-      }
+      for (ActionId a = 0; a < na; ++a) best = std::min(best, action_total(steps, s, a));
       if (std::isfinite(best)) change = std::max(change, std::abs(best - steps[static_cast<std::size_t>(s)]));
       steps[static_cast<std::size_t>(s)] = best;
     }
     if (change < 1e-10) break;
   }
+  if (epsilon <= 0.0) return steps;
+  // pi(a|s) = (1 - epsilon) [a greedy] / |greedy| + epsilon / A, evaluated from the optimum's table.
+  std::vector<double> policy(static_cast<std::size_t>(n * na), 0.0);
+  for (StateId s = 0; s < n; ++s) {
+    if (!reaches[static_cast<std::size_t>(s)]) continue;
+    double best = inf;
+    for (ActionId a = 0; a < na; ++a) best = std::min(best, action_total(steps, s, a));
+    int greedy = 0;
+    for (ActionId a = 0; a < na; ++a) greedy += action_total(steps, s, a) <= best + 1e-9 ? 1 : 0;
+    for (ActionId a = 0; a < na; ++a)
+      policy[static_cast<std::size_t>(s * na + a)] =
+          epsilon / na + (action_total(steps, s, a) <= best + 1e-9 ? (1.0 - epsilon) / greedy : 0.0);
+  }
+  std::vector<double> exploring = steps;
+  for (int sweep = 0; sweep < 1'000'000; ++sweep) {
+    double change = 0.0;
+    for (StateId s = 0; s < n; ++s) {
+      if (env.is_terminal(s) || !reaches[static_cast<std::size_t>(s)]) continue;
+      double total = 0.0;
+      for (ActionId a = 0; a < na; ++a)
+        total += policy[static_cast<std::size_t>(s * na + a)] * action_total(exploring, s, a);
+      change = std::max(change, std::abs(total - exploring[static_cast<std::size_t>(s)]));
+      exploring[static_cast<std::size_t>(s)] = total;
+    }
+    if (change < 1e-10 || !std::isfinite(change)) break;
+  }
+  return exploring;
+}
+
+/// The mean of `steps` over the map's start (or its corner starts); throws when one is infinite.
+double mean_over_starts(const GridWorld& env, const std::vector<double>& steps) {
   std::vector<StateId> starts;
   if (env.config().start == StartMode::random_corner && !env.corner_starts().empty())
     starts = env.corner_starts();
@@ -151,6 +215,15 @@ double optimal_expected_steps(const GridWorld& env) {
     total += steps[static_cast<std::size_t>(s)];
   }
   return total / static_cast<double>(starts.size());
+}
+
+}  // namespace
+
+double optimal_expected_steps(const GridWorld& env) { return mean_over_starts(env, expected_steps_per_state(env, 0)); }
+
+double epsilon_greedy_expected_steps(const GridWorld& env, double epsilon) {
+  require_in_range("epsilon", epsilon, 0.0, 1.0);
+  return mean_over_starts(env, expected_steps_per_state(env, epsilon));
 }
 
 std::vector<Cell> default_transfer_goals(const GridMap& map, int count) {
@@ -293,9 +366,18 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
     result.tasks.push_back({fmt::format("transfer-r{}c{}", goal.row, goal.col), goal, true, 0.0});
   }
   if (worlds.empty()) throw ConfigError("transfer", "no task: enable the detection task or give transfer goals");
-  for (std::size_t k = 0; k < worlds.size(); ++k) result.tasks[k].optimal_steps = optimal_expected_steps(worlds[k]);
+  // The converged reference: the optimal policy followed with the exploration the last episode has.
+  const double final_epsilon = config.learner.sarsa.schedule.epsilon(config.episodes - 1);
+  for (std::size_t k = 0; k < worlds.size(); ++k) {
+    result.tasks[k].optimal_steps = optimal_expected_steps(worlds[k]);
+    result.tasks[k].converged_steps = epsilon_greedy_expected_steps(worlds[k], final_epsilon);
+  }
   std::vector<SubgoalList> task_oracle;
-  for (const GridWorld& w : worlds) task_oracle.push_back(oracle_subgoals(w));
+  std::vector<TransitionCounts> task_model;  // per task, when the ground truth is built on the model
+  for (const GridWorld& w : worlds) {
+    task_oracle.push_back(oracle_subgoals(w));
+    if (config.oracle_on_model) task_model.push_back(model_transition_counts(w));
+  }
   result.oracle = oracle_subgoals(detection_world);
 
   if (config.include_primitives) result.configurations.emplace_back(primitives_label);
@@ -355,18 +437,22 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
           const auto it = std::find(config.sources.begin(), config.sources.end(), out.options_from);
           subgoals = data.detected[static_cast<std::size_t>(it - config.sources.begin())];
         }
-        set = build_options(subgoals, data.experience->counts(), env.map().goal(), na, config.build).options;
+        const bool on_model = config.oracle_on_model && out.options_from == oracle_label;
+        const TransitionCounts& graph = on_model ? task_model[out.task] : data.experience->counts();
+        set = build_options(subgoals, graph, env.map().goal(), na, config.build).options;
         // Learned policies go on learning online from the values they were learned with.
         if (config.policy == PolicyMode::learned)
           values = learn_option_policies(set, data.experience->transitions(), config.learner.option_policy);
-        else
+        else if (config.policy == PolicyMode::planned)
           plan_option_policies(env, set, config.learner.option_policy);
+        else
+          plan_option_policies(TaskIndependentModel(env), set, config.learner.option_policy);
       }
       out.options_built[static_cast<std::size_t>(job.run)] = set.num_extended();
       OptionLearnerConfig learner_config = config.learner;
       learner_config.kind = out.learner;
       learner_config.sarsa.initial_q = initial_q;
-      if (config.policy == PolicyMode::planned) learner_config.learn_option_policies = false;
+      if (config.policy != PolicyMode::learned) learner_config.learn_option_policies = false;
       if (!values) values.emplace(set, learner_config.option_policy);
       OptionLearner agent(std::move(set), learner_config, std::move(*values));
       const std::uint64_t run_seed = config.seed + static_cast<std::uint64_t>(job.run);

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "subgoal/grid_map.hpp"
@@ -35,6 +36,29 @@ inline constexpr Cell sutton_1999_room_goal{9, 9};
 /// task is off); 30 runs of 200 episodes, seed 1. Each hallway option starts anywhere in the two
 /// rooms it joins, which is the paper's two per-room options of that hallway in one (section 3).
 DownstreamConfig sutton_1999_config();
+
+/// The reward and learner settings a comparison trains under (docs/when-options-help.md): what the
+/// learners are given, not the task family. The slip, the maps and the goals stay as configured.
+enum class TrainingRegime {
+  /// The library's training default (`default_training_learner`): -1 per step, +10 at the goal,
+  /// -10 per wall bump, gamma 0.9, step size 0.5, epsilon 0.3 decaying to 0.01, pessimistic Q.
+  library_default,
+  /// What third-party tabular agents ship with: 0 per step and per bump, +1 at the goal, Q = 0,
+  /// gamma 0.99, step size 0.1 and epsilon 0.1, both constant.
+  goal_only,
+  /// A step cost: -1 per step and per bump, 0 for the step into the goal, otherwise as goal_only
+  /// (Q = 0 is then optimistic).
+  step_cost,
+  /// The 1999 benchmark's (`sutton_1999_config`): 0 per step, +1 at the goal, Q = 0, gamma 0.9,
+  /// step size 1/8 and epsilon 0.1, both constant.
+  sutton_1999,
+};
+/// "default", "goal-only", "step-cost", "sutton-1999", in enum order.
+std::span<const std::string_view> training_regime_names() noexcept;
+/// Throws ConfigError("regime", ...) listing the names when `name` is unknown.
+TrainingRegime parse_training_regime(std::string_view name);
+/// Sets the world's rewards and the learner's discount, schedule and initial values of `config`.
+void apply_training_regime(DownstreamConfig& config, TrainingRegime regime);
 
 /// The goal cells of a goal sweep on `map`: every free cell except the start, the map's own goal
 /// (the detection task) and teleport/transfer entrances, in state-id order. `sample` = 0 or at

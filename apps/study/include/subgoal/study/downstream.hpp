@@ -67,6 +67,10 @@ struct DownstreamConfig {
   SourceParams source_params;
   bool include_primitives = true;  ///< train with primitive actions only
   bool include_oracle = true;      ///< train with the ground-truth options
+  /// Build the ground-truth options on the model's transition graph (`model_transition_counts`: the
+  /// map is known, as for options given by hand) instead of the detection run's observed graph,
+  /// which can miss an arc into a hallway and with it a room's option.
+  bool oracle_on_model = false;
   /// The learners to train (each configuration is trained with each).
   std::vector<LearnerKind> learners{LearnerKind::intra_option_sarsa};
   int runs = 10;       ///< independent runs, in [1, 100000]; run r uses the seed `seed + r`
@@ -97,6 +101,11 @@ struct DownstreamConfig {
   int transfer_tasks = 2;                ///< in [0, 3]; used when `transfer_goals` is empty
   double near_optimal_tolerance = 0.10;  ///< "within 10%": in (0, 10]
   int near_optimal_window = 10;          ///< moving-average window of that test, in [1, episodes]
+  /// A learner "has not converged" when its mean steps over the last `near_optimal_window`
+  /// episodes is above this multiple of `TaskInfo::converged_steps`, the expected steps of the
+  /// optimal policy explored with the last episode's epsilon (`unconverged`); in [1, 1000]. The
+  /// reference already pays for exploration, so 1.5 leaves room for the noise of a short window.
+  double convergence_multiple = 1.5;
   std::uint64_t seed = 1;
   int threads = 0;  ///< worker threads, in [0, 1024], 0 = all cores; results do not depend on it
   /// Throws ConfigError naming the parameter and its range (unknown source names are checked by
@@ -110,6 +119,9 @@ struct TaskInfo {
   Cell goal;
   bool transfer = false;
   double optimal_steps = 0.0;  ///< `optimal_expected_steps` of the task
+  /// `epsilon_greedy_expected_steps` at the exploration rate of the last training episode: what a
+  /// learner that has converged to the optimal values still takes while it explores.
+  double converged_steps = 0.0;
 };
 
 /// One (task, configuration, learner) cell of the comparison.
@@ -165,6 +177,30 @@ DownstreamResult run_downstream(const GridMap& map, const SourceRegistry& regist
 /// phase of `run_downstream`, public so that results of run blocks computed apart (`subgoal train`
 /// under MPI, docs/mpi.md) can be joined and summarised exactly as one call would.
 void summarize_runs(DownstreamResult& result, const DownstreamConfig& config);
+
+/// The expected steps from the start (or the mean over the corner starts) of the policy that is
+/// epsilon-greedy in the optimal values of `optimal_expected_steps` (greedy ties split evenly,
+/// exploration uniform over every action), by exact policy evaluation. epsilon = 0 gives
+/// `optimal_expected_steps`. Throws ConfigError for epsilon outside [0, 1], Error when the goal
+/// cannot be reached.
+double epsilon_greedy_expected_steps(const GridWorld& env, double epsilon);
+
+/// One (configuration, learner) whose runs end far above the optimum on some tasks.
+struct Unconverged {
+  std::string options_from;
+  LearnerKind learner = LearnerKind::intra_option_sarsa;
+  int tasks = 0;             ///< tasks where the last-window mean exceeds the multiple
+  int of_tasks = 0;          ///< tasks compared
+  std::size_t worst = 0;     ///< the task with the largest final / optimal ratio
+  double worst_final = 0;    ///< its mean steps over the last window (mean over runs)
+  double worst_optimal = 0;  ///< that task's `TaskInfo::converged_steps`
+};
+
+/// The configurations and learners of `result` that have not converged on some task: mean steps
+/// over the last `config.near_optimal_window` episodes (`ConfigurationResult::final_steps`) above
+/// `config.convergence_multiple` times the task's `converged_steps`. In result order; a win over a
+/// learner listed here is not a result.
+std::vector<Unconverged> unconverged(const DownstreamResult& result, const DownstreamConfig& config);
 
 /// The smallest expected number of steps from the start to the goal over all policies
 /// (stochastic shortest path: value iteration on `outcomes` with unit step cost, to 1e-10), from
