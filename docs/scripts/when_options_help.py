@@ -5,11 +5,14 @@ usage: when_options_help.py SUBGOAL OUT [--quick] [--threads N]
 
 For every regime (goal-only, step-cost, sutton-1999, default), option usage mode and map set, runs
 `subgoal train --regime R --sources S --option-policy task-independent --goal-sweep N` with the
-mode's flags, and prints one markdown row per (regime, mode, learner, map set, options from): the
-tasks compared, how many the options beat (95% intervals of the mean steps per episode apart), and
-the geometric mean over tasks of (steps per episode with the options) / (with primitives), with
-its 95% Student-t interval over tasks (tasks are the units). Chance level 1 (no gain); the
-ground-truth row is the ceiling the detectors' rows are read against.
+mode's flags; per (regime, mode, learner, map set, options from) the geometric mean over tasks of
+(steps per episode with the options) / (with primitives), with its 95% Student-t interval over
+tasks (tasks are the units), pooled over the maps of a set; OUT/rows.csv holds every cell with the
+task count and the goals beaten. Prints two markdown tables: the ground truth's ratio per regime,
+mode, learner and map set; and, per regime and learner, the mode with the lowest ground-truth
+ratio on four-rooms (the design map) with every option set under it on the held-out test maps.
+Chance level 1 (no gain) and the `random` source; the ground truth is the ceiling the detectors
+are read against.
 
 Map sets: four-rooms (every goal; the map the modes were designed on), nine-rooms (a seeded sample
 of 30 goals) and rooms-v1 test maps 1000000..1000019 (10 seeded goals each; held out: nothing here
@@ -70,6 +73,12 @@ def rows_of(doc):
     return pooled
 
 
+def fmt(cell):
+    g, lo, hi = cell
+    mark = ' **faster**' if round(hi, 3) < 1 else (' slower' if round(lo, 3) > 1 else '')
+    return f'{g:.3f} [{lo:.3f}, {hi:.3f}]{mark}'
+
+
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
@@ -79,8 +88,8 @@ def main():
     os.makedirs(out, exist_ok=True)
     map_sets = {'four-rooms': MAP_SETS['four-rooms']} if quick else MAP_SETS
     runs = '3' if quick else '10'
-    print('| regime | mode | learner | maps | options from | tasks | beat primitives | geo-mean ratio [95%] |')
-    print('|---|---|---|---|---|---|---|---|')
+    learners = ['smdp-q', 'intra-option-q']
+    cells = {}  # (regime, mode, learner, maps, options_from) -> (geomean, lo, hi, tasks, beats)
     for regime in REGIMES:
         for mode, flags in MODES.items():
             for maps, (envs, goals) in map_sets.items():
@@ -88,12 +97,40 @@ def main():
                 sources = 'betweenness,free-energy,random' if not quick else 'none'
                 doc = train(binary, os.path.join(out, tag),
                             ['--regime', regime, '--envs', envs, '--goal-sweep', goals, '--runs', runs,
-                             '--sources', sources, '--learner', 'smdp-q,intra-option-q',
+                             '--sources', sources, '--learner', ','.join(learners),
                              '--option-policy', 'task-independent', '--threads', threads, *flags])
                 for (options_from, learner), (ratios, beats) in rows_of(doc).items():
-                    g, lo, hi = geomean_interval(ratios)
-                    print(f'| {regime} | {mode} | {learner} | {maps} | {options_from} | {len(ratios)} | {beats[0]} | '
-                          f'{g:.3f} [{lo:.3f}, {hi:.3f}] |')
+                    cells[(regime, mode, learner, maps, options_from)] = (*geomean_interval(ratios), len(ratios),
+                                                                          beats[0])
+    with open(os.path.join(out, 'rows.csv'), 'w') as f:
+        f.write('regime,mode,learner,maps,options_from,geomean_ratio,lo,hi,tasks,beats\n')
+        for key, v in cells.items():
+            f.write(','.join(f'"{k}"' for k in key) + ',' + ','.join(f'{x:.6g}' for x in v) + '\n')
+    # Table 1: the ground truth's geometric-mean ratio per regime, mode, learner and map set.
+    columns = [(learner, maps) for learner in learners for maps in map_sets]
+    print('| regime | mode | ' + ' | '.join(f'{learner}, {maps}' for learner, maps in columns) + ' |')
+    print('|---|---|' + '---|' * len(columns))
+    for regime in REGIMES:
+        for mode in MODES:
+            row = [fmt(cells[(regime, mode, learner, maps, 'ground-truth')][:3]) for learner, maps in columns]
+            print(f'| {regime} | {mode} | ' + ' | '.join(row) + ' |')
+    if quick:
+        return
+    # Table 2: per regime and learner, the mode with the lowest ground-truth ratio on four-rooms (the
+    # design map), and every option set under it on the held-out rooms-v1 test maps.
+    print()
+    print('| regime | learner | mode (chosen on four-rooms) | ground-truth | betweenness | free-energy | random | '
+          'betweenness / ground-truth gain |')
+    print('|---|---|---|---|---|---|---|---|')
+    for regime in REGIMES:
+        for learner in learners:
+            mode = min(MODES, key=lambda m: cells[(regime, m, learner, 'four-rooms', 'ground-truth')][0])
+            test = {src: cells[(regime, mode, learner, 'rooms-v1 test 20', src)]
+                    for src in ('ground-truth', 'betweenness', 'free-energy', 'random')}
+            gt_gain, bt_gain = 1 - test['ground-truth'][0], 1 - test['betweenness'][0]
+            share = f'{bt_gain / gt_gain:.2f}' if gt_gain > 0 else 'no gain to share'
+            print(f'| {regime} | {learner} | {mode} | ' + ' | '.join(fmt(test[s][:3]) for s in test) +
+                  f' | {share} |')
 
 
 if __name__ == '__main__':

@@ -10,6 +10,7 @@
 #include "subgoal/grid_map.hpp"
 #include "subgoal/grid_world.hpp"
 #include "subgoal/options/build.hpp"
+#include "subgoal/options/learners.hpp"
 #include "subgoal/options/option.hpp"
 #include "subgoal/sarsa.hpp"
 
@@ -62,6 +63,21 @@ inline OptionSet corridor_options() {
   set.add(corridor_to_two());
   set.add(corridor_east());
   return set;
+}
+
+/// The hand-computed learner tests' settings: gamma 0.9, constant step size 0.5 and epsilon, option
+/// policies fixed.
+inline OptionLearnerConfig hand_config(LearnerKind kind, double epsilon) {
+  OptionLearnerConfig c;
+  c.kind = kind;
+  c.sarsa.discount = 0.9;
+  c.sarsa.schedule.epsilon0 = epsilon;
+  c.sarsa.schedule.epsilon_decay = 0.0;
+  c.sarsa.schedule.min_epsilon = 0.0;
+  c.sarsa.schedule.learning_rate0 = 0.5;
+  c.sarsa.schedule.learning_rate_decay = 0.0;
+  c.learn_option_policies = false;
+  return c;
 }
 
 /// A detection run on the built-in two-rooms map (default SARSA, seed 1) with no source, watched by

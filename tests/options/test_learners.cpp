@@ -23,19 +23,6 @@ static_assert(EpisodeLearner<OptionLearner>);
 
 namespace {
 
-OptionLearnerConfig hand_config(LearnerKind kind, double epsilon) {
-  OptionLearnerConfig c;
-  c.kind = kind;
-  c.sarsa.discount = 0.9;
-  c.sarsa.schedule.epsilon0 = epsilon;
-  c.sarsa.schedule.epsilon_decay = 0.0;
-  c.sarsa.schedule.min_epsilon = 0.0;
-  c.sarsa.schedule.learning_rate0 = 0.5;
-  c.sarsa.schedule.learning_rate_decay = 0.0;
-  c.learn_option_policies = false;
-  return c;
-}
-
 /// Q(0,4) = 1 (the unique best at 0); Q(1,.) = (0,0,0,2,1.5,0.5); Q(2,.) = (0,0,0,3,-,1).
 OptionLearner make(LearnerKind kind, double epsilon = 0.0) {
   OptionLearner l(corridor_options(), hand_config(kind, epsilon));

@@ -30,15 +30,7 @@ OptionBuildConfig room_config(OptionConstruction construction = OptionConstructi
 }
 
 OptionLearnerConfig fixed_config(OptionUse use, bool interrupt, double epsilon = 0.0) {
-  OptionLearnerConfig c;
-  c.kind = LearnerKind::intra_option_q_learning;
-  c.sarsa.discount = 0.9;
-  c.sarsa.schedule.epsilon0 = epsilon;
-  c.sarsa.schedule.epsilon_decay = 0.0;
-  c.sarsa.schedule.min_epsilon = 0.0;
-  c.sarsa.schedule.learning_rate0 = 0.5;
-  c.sarsa.schedule.learning_rate_decay = 0.0;
-  c.learn_option_policies = false;
+  OptionLearnerConfig c = hand_config(LearnerKind::intra_option_q_learning, epsilon);
   c.use = use;
   c.interrupt = interrupt;
   return c;

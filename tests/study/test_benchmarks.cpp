@@ -248,6 +248,30 @@ TEST_CASE("unconverged learners: last-window mean above the multiple of the conv
 }
 
 TEST_SUITE("slow") {
+  TEST_CASE("goal-only reward: task-independent hallway options near their hallways beat primitives on average") {
+    // The regime third-party tabular agents ship with (0 per step, +1 at the goal, Q = 0, gamma
+    // 0.99, epsilon 0.1): every goal of four-rooms, 10 runs; options offered only at the 6 states
+    // nearest each hallway (docs/when-options-help.md). Both learners: the geometric-mean ratio's
+    // whole 95% interval below 1.
+    SourceRegistry registry;
+    register_core_sources(registry);
+    const GridMap map = load_benchmark_room("four-rooms");
+    DownstreamConfig c;
+    apply_training_regime(c, TrainingRegime::goal_only);
+    c.learners = {LearnerKind::smdp_q_learning, LearnerKind::intra_option_q_learning};
+    c.policy = PolicyMode::task_independent;
+    c.build.initiation = InitiationKind::nearest;
+    c.build.nearest_k = 6;
+    c.transfer_goals = goal_sweep_goals(map, 0, c.seed);
+    const DownstreamResult r = run_downstream(map, registry, c);
+    const std::vector<GoalSweepRow> rows = summarize_goal_sweep(r, c.learners);
+    REQUIRE(rows.size() == 2);
+    for (const GoalSweepRow& row : rows) {
+      MESSAGE(learner_name(row.learner), ": geometric-mean ratio ", row.geomean_ratio.mean, " [",
+              row.geomean_ratio.lo, ", ", row.geomean_ratio.hi, "] over ", row.goals, " goals");
+      CHECK(row.geomean_ratio.hi < 1.0);
+    }
+  }
   TEST_CASE("the paper's eight options beat primitives at G1 and G2 over the run and its last 50 episodes") {
     // 100 runs x 1000 episodes, so that primitives have converged (their last 50 episodes are
     // within 1.3x of the optimum); SMDP Q-learning uses the options as actions, intra-option

@@ -57,25 +57,18 @@ TrainingRegime parse_training_regime(std::string_view name) {
 }
 
 void apply_training_regime(DownstreamConfig& config, TrainingRegime regime) {
-  const DownstreamConfig defaults;
+  // The rewards and learner settings of a whole configuration (the library's or the paper's).
+  const auto take = [&config](const DownstreamConfig& from) {
+    config.world.step_reward = from.world.step_reward;
+    config.world.goal_reward = from.world.goal_reward;
+    config.world.wall_reward = from.world.wall_reward;
+    config.learner.sarsa = from.learner.sarsa;
+    config.initial_values = from.initial_values;
+  };
   Schedule& schedule = config.learner.sarsa.schedule;
   switch (regime) {
-    case TrainingRegime::library_default:
-      config.world.step_reward = defaults.world.step_reward;
-      config.world.goal_reward = defaults.world.goal_reward;
-      config.world.wall_reward = defaults.world.wall_reward;
-      config.learner.sarsa = defaults.learner.sarsa;
-      config.initial_values = defaults.initial_values;
-      return;
-    case TrainingRegime::sutton_1999: {
-      const DownstreamConfig paper = sutton_1999_config();
-      config.world.step_reward = paper.world.step_reward;
-      config.world.goal_reward = paper.world.goal_reward;
-      config.world.wall_reward = paper.world.wall_reward;
-      config.learner.sarsa = paper.learner.sarsa;
-      config.initial_values = paper.initial_values;
-      return;
-    }
+    case TrainingRegime::library_default: take(DownstreamConfig{}); return;
+    case TrainingRegime::sutton_1999: take(sutton_1999_config()); return;
     case TrainingRegime::goal_only:
     case TrainingRegime::step_cost:
       break;
