@@ -267,8 +267,8 @@ TEST_SUITE("slow") {
     const std::vector<GoalSweepRow> rows = summarize_goal_sweep(r, c.learners);
     REQUIRE(rows.size() == 2);
     for (const GoalSweepRow& row : rows) {
-      MESSAGE(learner_name(row.learner), ": geometric-mean ratio ", row.geomean_ratio.mean, " [",
-              row.geomean_ratio.lo, ", ", row.geomean_ratio.hi, "] over ", row.goals, " goals");
+      MESSAGE(learner_name(row.learner), ": geometric-mean ratio ", row.geomean_ratio.mean, " [", row.geomean_ratio.lo,
+              ", ", row.geomean_ratio.hi, "] over ", row.goals, " goals");
       CHECK(row.geomean_ratio.hi < 1.0);
     }
   }

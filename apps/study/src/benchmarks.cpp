@@ -67,8 +67,12 @@ void apply_training_regime(DownstreamConfig& config, TrainingRegime regime) {
   };
   Schedule& schedule = config.learner.sarsa.schedule;
   switch (regime) {
-    case TrainingRegime::library_default: take(DownstreamConfig{}); return;
-    case TrainingRegime::sutton_1999: take(sutton_1999_config()); return;
+    case TrainingRegime::library_default:
+      take(DownstreamConfig{});
+      return;
+    case TrainingRegime::sutton_1999:
+      take(sutton_1999_config());
+      return;
     case TrainingRegime::goal_only:
     case TrainingRegime::step_cost:
       break;
