@@ -109,9 +109,8 @@ void add_room_options(const SubgoalList& subgoals, const TransitionCounts& exper
                       std::span<const StateId> excluded, BuiltOptions& built) {
   const int n = experience.num_states();
   const int na = built.options.num_actions();
-  std::vector<unsigned char> is_subgoal(static_cast<std::size_t>(n), 0);
-  for (StateId g : subgoals) is_subgoal[static_cast<std::size_t>(g)] = 1;
-  std::vector<unsigned char> removed = is_subgoal;
+  std::vector<unsigned char> removed(static_cast<std::size_t>(n), 0);
+  for (StateId g : subgoals) removed[static_cast<std::size_t>(g)] = 1;
   for (StateId s : excluded) removed[static_cast<std::size_t>(s)] = 1;
   // Rooms by breadth-first search on the undirected observed graph, numbered by lowest state id.
   const CompactGraph graph = compact_graph(experience, GraphKind::undirected);
@@ -130,7 +129,11 @@ void add_room_options(const SubgoalList& subgoals, const TransitionCounts& exper
         room_of[static_cast<std::size_t>(graph.states[static_cast<std::size_t>(u)])] = rooms;
     ++rooms;
   }
-  // enters[h][room]: the state h has an observed arc into the room; leads[room][g]: into subgoal g.
+  std::vector<std::vector<StateId>> members(static_cast<std::size_t>(rooms));  // ascending state ids
+  for (StateId s = 0; s < n; ++s)
+    if (room_of[static_cast<std::size_t>(s)] >= 0)
+      members[static_cast<std::size_t>(room_of[static_cast<std::size_t>(s)])].push_back(s);
+  // Whether state h has an observed arc into the room.
   const auto has_arc_into_room = [&](StateId h, int room) {
     for (const TransitionCounts::Arc& arc : experience.arcs(h))
       if (room_of[static_cast<std::size_t>(arc.to)] == room) return true;
@@ -139,15 +142,10 @@ void add_room_options(const SubgoalList& subgoals, const TransitionCounts& exper
   for (StateId g : subgoals) {
     bool any = false;
     for (int room = 0; room < rooms; ++room) {
-      std::vector<StateId> members;
-      bool leads_to_g = false;
-      for (StateId s = 0; s < n; ++s) {
-        if (room_of[static_cast<std::size_t>(s)] != room) continue;
-        members.push_back(s);
-        if (!leads_to_g && experience.count(s, g) > 0.0) leads_to_g = true;
-      }
-      if (!leads_to_g) continue;
-      std::vector<StateId> initiation = members;
+      const std::vector<StateId>& inside = members[static_cast<std::size_t>(room)];
+      if (std::none_of(inside.begin(), inside.end(), [&](StateId s) { return experience.count(s, g) > 0.0; }))
+        continue;  // the room has no observed arc into g
+      std::vector<StateId> initiation = inside;
       for (StateId h : subgoals)
         if (h != g && has_arc_into_room(h, room)) initiation.push_back(h);
       std::vector<double> beta(static_cast<std::size_t>(n), 1.0);
