@@ -26,9 +26,14 @@ const std::vector<Command>& commands() {
 namespace {
 /// A failed write to `out` (a full disk behind `> file`, a closed pipe) is a failure: exit 1.
 int checked_output(int code, std::ostream& out, std::ostream& err) {
+  // A write that failed mid-command left the stream bad and its errno long overwritten: clear the
+  // state and flush once more, so the retried write(2) gives the reason (e.g. ENOSPC) again. A
+  // stream that failed once is a failure even if the retry goes through (output was lost).
+  const bool failed_before = !out;
+  out.clear();
   errno = 0;
   out.flush();
-  if (out) return code;
+  if (out && !failed_before) return code;
   const int error = errno;  // the failed write(2) leaves its reason, e.g. ENOSPC
   err << "error: cannot write to standard output: " << (error != 0 ? std::strerror(error) : "write failed") << "\n";
   return 1;
