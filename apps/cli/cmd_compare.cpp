@@ -263,7 +263,7 @@ void compute_missing_runs(const SweepConfig& config, Checkpoints* checkpoints, s
   study::ProgressReporter reporter(static_cast<long long>(total),
                                    [&](long long done, long long all) { bar.update(done, all); });
   reporter.add(static_cast<long long>(total - missing.size()));
-  const std::vector<GridWorld> worlds = missing.empty() ? std::vector<GridWorld>{} : sweep_worlds(config);
+  const std::vector<World> worlds = missing.empty() ? std::vector<World>{} : sweep_worlds(config);
   study::for_each_run(missing.size(), config.threads, [&](std::size_t i) {
     const std::size_t t = missing[i];
     completed[t] = run_sweep_task(config, all_sources(), t, worlds);
@@ -286,7 +286,7 @@ ComparePlan plan_compare(const CompareOptions& o) {
   std::vector<std::shared_ptr<const GridMap>> maps = load_env_list(o.envs);
   // The generated maps (pooled table, figure count); the list holds only built-in and generated maps.
   for (const auto& m : maps)
-    if (is_generated_rooms_name(m->name())) plan.generated.push_back(m->name());
+    if (is_generated_rooms_name(without_heading_prefix(m->name()))) plan.generated.push_back(m->name());
   for (const auto& file : o.map_files) maps.push_back(load_map_file(file));
   check_map_names(maps);
   const auto sources = expand_list("sources", o.sources, all_sources().names());
@@ -412,10 +412,8 @@ nlohmann::json results_document(const CompareOptions& o, const SweepConfig& conf
   doc["runs"] = std::move(runs);
   for (std::size_t m = 0; m < config.maps.size(); ++m)
     if (!files.inline_states(m))
-      doc["coords"][config.maps[m]->name()] = {{"file", fmt::format("coords-{}.npy", files.map_stems[m])},
-                                               {"dtype", "int32"},
-                                               {"shape", {config.maps[m]->num_states(), 2}},
-                                               {"columns", {"row", "col"}}};
+      doc["coords"][config.maps[m]->name()] =
+          coords_entry(*config.maps[m], fmt::format("coords-{}.npy", files.map_stems[m]));
   return doc;
 }
 
@@ -494,7 +492,8 @@ int write_compare_figures(const ComparePlan& plan, const SweepResult& result, co
   const SweepConfig& config = plan.config;
   int code = 0;
   for (std::size_t m = 0; m < config.maps.size(); ++m) {
-    if (is_generated_rooms_name(config.maps[m]->name())) continue;  // hundreds of maps: no figures
+    if (is_generated_rooms_name(without_heading_prefix(config.maps[m]->name())))
+      continue;  // hundreds of maps: no figures
     for (std::size_t p = 0; p < config.slips.size(); ++p) {
       const RunResult& run = result.runs[(m * config.slips.size() + p) * static_cast<std::size_t>(config.runs)];
       std::vector<SubgoalList> subgoals;

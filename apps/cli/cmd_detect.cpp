@@ -124,15 +124,24 @@ DetectDocument detect_document(const DetectOptions& o, const SweepConfig& config
   if (!o.transitions.empty()) doc["transitions"] = o.transitions;
   // Per-state arrays: inline with --states json, else in .npy sidecars (docs/result-format.md).
   const std::vector<std::string> source_stems = unique_file_stems(sources);
-  const auto n = static_cast<std::size_t>(map.num_states());
   if (states_in_json) {
     doc["coords"] = nlohmann::json::array();
-    for (StateId s = 0; s < map.num_states(); ++s) doc["coords"].push_back({map.cell(s).row, map.cell(s).col});
+    for (StateId s = 0; s < map.num_states(); ++s) {
+      if (map.motion() == Motion::heading)
+        for (int h = 0; h < 4; ++h) doc["coords"].push_back({map.cell(s).row, map.cell(s).col, h});
+      else
+        doc["coords"].push_back({map.cell(s).row, map.cell(s).col});
+    }
   } else {
-    doc["coords"] = {{"file", "coords.npy"}, {"dtype", "int32"}, {"shape", {n, 2}}, {"columns", {"row", "col"}}};
+    doc["coords"] = coords_entry(map, "coords.npy");
   }
+  // The doorway cells (under heading motion: the cells, whatever the heading).
   doc["ground_truth"] = nlohmann::json::array();
-  for (const auto& group : map.bottleneck_groups()) doc["ground_truth"].push_back(cells_json(map, group));
+  for (const auto& group : map.bottleneck_groups()) {
+    nlohmann::json cells = nlohmann::json::array();
+    for (StateId s : group) cells.push_back({map.cell(s).row, map.cell(s).col});
+    doc["ground_truth"].push_back(std::move(cells));
+  }
   doc["runs"] = nlohmann::json::array();
   std::vector<std::vector<std::string>> csv = {
       {"source", "run", "seed", "tolerance", "detected", "correct", "precision", "recall", "f1", "path_recall"}};
@@ -169,7 +178,6 @@ void write_detect_files(const DetectOptions& o, const SweepConfig& config, const
   const std::vector<std::string>& sources = config.sources;
   const bool states_in_json = o.states == "json";
   const std::vector<std::string> source_stems = unique_file_stems(sources);
-  const auto n = static_cast<std::size_t>(map.num_states());
   const std::vector<figures::Format> figure_formats = figures::parse_formats(o.run.output.figure_format);
   // Everything is computed: results first, then the sidecars and the figures.
   out.write("result.json", d.doc.dump(1) + "\n");
@@ -195,7 +203,7 @@ void write_detect_files(const DetectOptions& o, const SweepConfig& config, const
       out.write_figure(
           fmt::format("heatmap-{}-mean", source_stems[k]),
           [&] {
-            std::vector<double> mean(n, 0.0);
+            std::vector<double> mean(first.final_scores[k].size(), 0.0);
             for (const RunResult& run : result.runs)
               for (std::size_t s = 0; s < mean.size(); ++s)
                 mean[s] += run.final_scores[k][s] / static_cast<double>(result.runs.size());
@@ -283,6 +291,12 @@ void refuse_run_flags_with_a_log(const DetectOptions& o, const CLI::App& sub) {
 int run_detect(const DetectOptions& o, Streams& io, const CLI::App& sub) {
   refuse_run_flags_with_a_log(o, sub);
   auto map = resolve_map(o.env, o.map);
+  if (!o.transitions.empty() && map->motion() == Motion::heading)
+    throw ConfigError("transitions",
+                      fmt::format("'{}' has heading motion: a log of (cell, heading) states is replayed through "
+                                  "Python's Source on the rooms' state graph (docs/heading-rooms.md), not by "
+                                  "--transitions",
+                                  map->name()));
   const auto sources = expand_list("source", o.source, all_sources().names());
   SweepConfig config = make_sweep(o.run, {map}, sources, {o.slip});
   if (o.allow_impossible_moves && o.transitions.empty())

@@ -168,6 +168,7 @@ struct OptionsPlan {
 OptionsPlan plan_options(const OptionsCommandOptions& o) {
   OptionsPlan plan;
   plan.map = resolve_map(o.env, o.map);
+  require_compass_motion(*plan.map, "options");
   std::vector<std::string> allowed = options_detail::registered_sources();
   allowed.emplace_back(oracle_label);
   plan.labels = expand_list("source", o.source, allowed);

@@ -260,6 +260,7 @@ TrainPlan plan_train(const TrainOptions& o) {
   plan.maps = load_env_list(o.envs);
   for (const std::string& file : o.maps) plan.maps.push_back(load_map_file(file));
   check_map_names(plan.maps);
+  for (const auto& map : plan.maps) require_compass_motion(*map, "train");
   if (plan.maps.empty()) throw ConfigError("envs", "no environment: give --envs NAMES and/or --map FILE");
   DownstreamConfig& config = plan.config = o.config;
   if (o.sources != "none") config.sources = expand_list("sources", o.sources, options_detail::registered_sources());

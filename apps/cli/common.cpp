@@ -29,6 +29,14 @@ namespace subgoal::cli {
 
 const SourceRegistry& all_sources() { return baselines::all_sources(); }
 
+void require_compass_motion(const GridMap& map, std::string_view command) {
+  if (map.motion() == Motion::heading)
+    throw ConfigError("env", fmt::format("'{}' has heading motion, which `subgoal {}` does not run on: options and "
+                                         "training are built on compass moves; heading rooms run in compare and "
+                                         "detect (docs/heading-rooms.md)",
+                                         escape_for_message(map.name()), command));
+}
+
 std::shared_ptr<const GridMap> resolve_map(const std::string& env_name, const std::string& map_file) {
   if (!env_name.empty() && !map_file.empty())
     throw ConfigError("env", "give either --env NAME or --map FILE, not both");
@@ -66,8 +74,12 @@ std::vector<std::shared_ptr<const GridMap>> load_env_list(const std::string& env
   for (const auto& room : benchmark_rooms()) room_names.emplace_back(room.alias);
   // Generated maps (rooms-v1:seed=N, :seeds=A..B, :dev, :test) are split off first; the rest of
   // the list names built-in rooms.
-  std::vector<std::string> generated, builtin;
+  std::vector<std::string> generated, builtin, heading;
   for (const auto& item : split_env_items(envs)) {
+    if (is_heading_name(item)) {  // heading:NAME, NAME any list item but a large map: after the others
+      heading.emplace_back(without_heading_prefix(item));
+      continue;
+    }
     if (is_large_map_name(item)) {  // open:RxC, rooms:RxC:seed=N, open-1e6, ... (large_maps.hpp)
       std::string name = canonical_room_name(item);
       if (std::find(generated.begin(), generated.end(), name) == generated.end()) generated.push_back(std::move(name));
@@ -81,7 +93,9 @@ std::vector<std::shared_ptr<const GridMap>> load_env_list(const std::string& env
       if (std::find(generated.begin(), generated.end(), name) == generated.end()) generated.push_back(std::move(name));
   }
   const std::string builtin_list =
-      generated.empty() ? envs : (builtin.empty() ? std::string("none") : fmt::format("{}", fmt::join(builtin, ",")));
+      generated.empty() && heading.empty()
+          ? envs
+          : (builtin.empty() ? std::string("none") : fmt::format("{}", fmt::join(builtin, ",")));
   std::vector<std::shared_ptr<const GridMap>> maps;
   if (!builtin_list.empty() && builtin_list != "none") {
     std::vector<std::string> canonical;
@@ -95,6 +109,17 @@ std::vector<std::shared_ptr<const GridMap>> load_env_list(const std::string& env
         maps.push_back(std::make_shared<const GridMap>(load_benchmark_room(room.name)));
   }
   for (const auto& name : generated) maps.push_back(std::make_shared<const GridMap>(load_benchmark_room(name)));
+  for (const auto& inner : heading) {
+    if (is_heading_name(inner))
+      throw ConfigError("envs", fmt::format("'heading:{}': 'heading:' is given twice", inner));
+    if (is_large_map_name(inner)) (void)canonical_room_name("heading:" + inner);  // throws the reason
+    for (const auto& map : load_env_list(inner)) {
+      auto with_heading = std::make_shared<const GridMap>(map->with_heading_motion());
+      const bool listed =
+          std::any_of(maps.begin(), maps.end(), [&](const auto& m) { return m->name() == with_heading->name(); });
+      if (!listed) maps.push_back(std::move(with_heading));
+    }
+  }
   return maps;
 }
 

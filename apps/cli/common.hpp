@@ -25,6 +25,9 @@ const SourceRegistry& all_sources();
 
 /// A map by built-in name (`--env`) or file (`--map`); exactly one must be given
 /// (ConfigError otherwise). Built-in names resolve to their versioned name.
+/// Refuses a map under heading motion for a command that runs on compass maps only (options and
+/// training): ConfigError("env", ...) naming the map and the commands that take it.
+void require_compass_motion(const GridMap& map, std::string_view command);
 std::shared_ptr<const GridMap> resolve_map(const std::string& env_name, const std::string& map_file);
 
 /// The maps named by an `--envs` list, read the same way by `compare` and `train`: comma-separated

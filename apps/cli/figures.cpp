@@ -13,6 +13,20 @@
 namespace subgoal::cli {
 
 namespace {
+/// A cell's value; under heading motion the largest over its four headings (scores hold one
+/// value per (cell, heading) state there), NaN-free headings first.
+double cell_value(const GridMap& map, std::span<const double> scores, StateId cell) {
+  if (map.motion() == Motion::compass || scores.size() != 4 * static_cast<std::size_t>(map.num_states()))
+    return static_cast<std::size_t>(cell) < scores.size() ? scores[static_cast<std::size_t>(cell)]
+                                                          : std::numeric_limits<double>::quiet_NaN();
+  double best = std::numeric_limits<double>::quiet_NaN();
+  for (int h = 0; h < 4; ++h) {
+    const double v = scores[static_cast<std::size_t>(4 * cell + h)];
+    if (!std::isnan(v) && !(v <= best)) best = v;
+  }
+  return best;
+}
+
 figures::GridHeatmap score_map_spec(const GridMap& map, std::span<const double> scores, const SubgoalList& subgoals) {
   figures::GridHeatmap spec;
   spec.rows = map.rows();
@@ -23,13 +37,14 @@ figures::GridHeatmap score_map_spec(const GridMap& map, std::span<const double> 
     const Cell c = map.cell(s);
     const auto k = static_cast<std::size_t>(c.row * map.cols() + c.col);
     spec.wall[k] = false;
-    if (static_cast<std::size_t>(s) < scores.size()) spec.value[k] = scores[static_cast<std::size_t>(s)];
+    spec.value[k] = cell_value(map, scores, s);
   }
   spec.start = map.cell(map.start());
   spec.goal = map.cell(map.goal());
   for (const auto& group : map.bottleneck_groups())
     for (StateId s : group) spec.ground_truth.push_back(map.cell(s));
-  for (StateId s : subgoals) spec.subgoals.push_back(map.cell(s));
+  // Under heading motion a subgoal (cell, heading) is drawn at its cell.
+  for (StateId s : subgoals) spec.subgoals.push_back(map.cell(map.motion() == Motion::heading ? s / 4 : s));
   return spec;
 }
 }  // namespace

@@ -292,7 +292,7 @@ bool distributed_sweep(const SweepConfig& config, std::vector<RunResult>& comple
   std::vector<std::pair<std::size_t, nlohmann::json>> units(mine.size());
   study::ProgressReporter reporter(static_cast<long long>(mine.size()),
                                    [&](long long done, long long all) { bar.update(done, all); });
-  const std::vector<GridWorld> worlds = sweep_worlds(config);
+  const std::vector<World> worlds = sweep_worlds(config);
   study::for_each_run(mine.size(), config.threads, [&](std::size_t i) {
     units[i] = {mine[i], run_result_to_json(run_sweep_task(config, all_sources(), mine[i], worlds))};
     reporter.add(1);

@@ -7,6 +7,7 @@
 
 #include "cli/npy.hpp"
 #include "cli/validate.hpp"
+#include "subgoal/heading_world.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -26,7 +27,14 @@ nlohmann::json interval_methods_json() {
 
 nlohmann::json cells_json(const GridMap& map, const SubgoalList& list) {
   nlohmann::json out = nlohmann::json::array();
-  for (StateId s : list) out.push_back({map.cell(s).row, map.cell(s).col});
+  for (StateId s : list) {
+    if (map.motion() == Motion::heading) {  // (row, col, heading): docs/result-format.md
+      const Cell c = map.cell(HeadingWorld::cell_of(s));
+      out.push_back({c.row, c.col, s % 4});
+    } else {
+      out.push_back({map.cell(s).row, map.cell(s).col});
+    }
+  }
   return out;
 }
 
@@ -34,7 +42,11 @@ std::string cells_text(const GridMap& map, const SubgoalList& list) {
   std::string out;
   for (StateId s : list) {
     if (!out.empty()) out += ' ';
-    out += fmt::format("({},{})", map.cell(s).row, map.cell(s).col);
+    if (map.motion() == Motion::heading)
+      out += fmt::format("({},{},{})", map.cell(HeadingWorld::cell_of(s)).row, map.cell(HeadingWorld::cell_of(s)).col,
+                         "URDL"[s % 4]);
+    else
+      out += fmt::format("({},{})", map.cell(s).row, map.cell(s).col);
   }
   return out.empty() ? "-" : out;
 }
@@ -136,7 +148,22 @@ std::vector<std::pair<std::string, std::string>> state_sidecars(std::span<const 
   return files;
 }
 
+nlohmann::json coords_entry(const GridMap& map, const std::string& file) {
+  const bool heading = map.motion() == Motion::heading;
+  nlohmann::json columns = heading ? nlohmann::json{"row", "col", "heading"} : nlohmann::json{"row", "col"};
+  return {{"file", file},
+          {"dtype", "int32"},
+          {"shape", {heading ? 4 * map.num_states() : map.num_states(), heading ? 3 : 2}},
+          {"columns", std::move(columns)}};
+}
+
 std::string coords_npy(const GridMap& map) {
+  if (map.motion() == Motion::heading) {  // (4 cells, 3): row, col, heading of each state id
+    std::vector<std::int32_t> coords;
+    for (StateId c = 0; c < map.num_states(); ++c)
+      for (int h = 0; h < 4; ++h) coords.insert(coords.end(), {map.cell(c).row, map.cell(c).col, h});
+    return npy_int32(coords, {4 * static_cast<std::size_t>(map.num_states()), 3});
+  }
   std::vector<std::int32_t> coords;
   coords.reserve(2 * static_cast<std::size_t>(map.num_states()));
   for (StateId s = 0; s < map.num_states(); ++s) {

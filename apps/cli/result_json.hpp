@@ -35,8 +35,11 @@ void point_at_state_sidecars(nlohmann::json& run_doc, const RunResult& run, cons
 std::vector<std::pair<std::string, std::string>> state_sidecars(std::span<const RunResult* const> runs,
                                                                 const std::vector<std::string>& source_stems,
                                                                 const std::string& infix);
-/// coords.npy: int32 (states, 2), the row and column of each state id.
+/// coords.npy: int32 (states, 2), the row and column of each state id; under heading motion
+/// (states, 3): row, column and heading (0 up, 1 right, 2 down, 3 left).
 std::string coords_npy(const GridMap& map);
+/// The results.json entry that describes a coords_npy file (file, dtype, shape, columns).
+nlohmann::json coords_entry(const GridMap& map, const std::string& file);
 
 /// A cell list as [[row, col], ...].
 nlohmann::json cells_json(const GridMap& map, const SubgoalList& list);

@@ -103,6 +103,22 @@ std::shared_ptr<const GridMap> to_map(const py::handle& value) {
   throw py::type_error("map: expected a GridMap, a built-in room name, map text or an env with a grid_map");
 }
 
+StartMode start_mode(const std::string& start) {
+  if (start == "map") return StartMode::map_start;
+  if (start == "random-corner") return StartMode::random_corner;
+  throw ConfigError("start", fmt::format("'{}' is not 'map' or 'random-corner'", start));
+}
+
+py::array_t<std::int64_t> edge_array(const CompactGraph& graph) {
+  std::vector<std::int64_t> flat;
+  for (int v = 0; v < graph.num_vertices(); ++v)
+    for (int u : graph.neighbours(v))
+      if (v < u) flat.insert(flat.end(), {v, u});
+  py::array_t<std::int64_t> out({static_cast<py::ssize_t>(flat.size() / 2), py::ssize_t{2}});
+  std::copy(flat.begin(), flat.end(), out.mutable_data());
+  return out;
+}
+
 SarsaConfig make_sarsa(double discount, const std::string& schedule, const py::object& epsilon,
                        const py::object& epsilon_decay, const py::object& learning_rate,
                        const py::object& learning_rate_decay, double initial_q) {

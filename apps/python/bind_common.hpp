@@ -11,6 +11,7 @@
 #include <pybind11/stl.h>
 
 #include "subgoal/grid_map.hpp"
+#include "subgoal/grid_world.hpp"
 #include "subgoal/sarsa.hpp"
 #include "subgoal/source.hpp"
 
@@ -52,6 +53,10 @@ py::array_t<double, py::array::c_style> real_table(const py::handle& value, cons
 
 /// A map from a GridMap object, a built-in room name or map text (contains a newline).
 std::shared_ptr<const GridMap> to_map(const py::handle& value);
+/// The `start=` argument: "map" or "random-corner", else ConfigError("start", ...).
+StartMode start_mode(const std::string& start);
+/// An undirected graph's edges {v, w}, v < w, as an (E, 2) int64 array (vertex = state id).
+py::array_t<std::int64_t> edge_array(const CompactGraph& graph);
 
 /// SARSA settings from keyword values (None = the preset's value).
 SarsaConfig make_sarsa(double discount, const std::string& schedule, const py::object& epsilon,

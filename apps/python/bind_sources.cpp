@@ -143,7 +143,9 @@ class PySource {
       if (map.is_none())
         throw py::type_error("map: give a map (GridMap, name, text or env) or num_states/num_actions/edges");
       map_ = to_map(map);
-      context = SourceContext{map_, map_->num_actions(), static_cast<std::uint64_t>(seed)};
+      // A heading map's sources see its (cell, heading) states through the state-graph path.
+      context = source_context(make_world(map_), static_cast<std::uint64_t>(seed));
+      graph_ = context.graph;
     }
     num_states_ = context.num_states();
     num_actions_ = context.num_actions;
@@ -271,13 +273,7 @@ class PySource {
   py::object grid_map() const { return map_ ? py::cast(*map_) : py::object(py::none()); }
   py::object edges() const {
     if (!graph_) return py::none();
-    std::vector<std::int64_t> flat;
-    for (int v = 0; v < graph_->num_vertices(); ++v)
-      for (int u : graph_->neighbours(v))
-        if (v < u) flat.insert(flat.end(), {v, u});
-    py::array_t<std::int64_t> out({static_cast<py::ssize_t>(flat.size() / 2), py::ssize_t{2}});
-    std::copy(flat.begin(), flat.end(), out.mutable_data());
-    return out;
+    return edge_array(*graph_);
   }
   const ExperienceReplay& replay() const {
     not_busy("this call");
@@ -286,8 +282,8 @@ class PySource {
 
  private:
   std::string name_;
-  std::shared_ptr<const GridMap> map_;         // null for a state-graph env
-  std::shared_ptr<const CompactGraph> graph_;  // the state graph, for a state-graph env
+  std::shared_ptr<const GridMap> map_;         // null for a state-graph env given by its edges
+  std::shared_ptr<const CompactGraph> graph_;  // the state graph, for a state-graph env or heading rooms
   int num_states_ = 0;
   int num_actions_ = 0;
   std::unique_ptr<SubgoalSource> source_;
@@ -457,18 +453,18 @@ void bind_source_functions(py::module_& m) {
         if (seed < 0) throw py::value_error("seed: must be >= 0");
         GridWorldConfig world;
         world.slip = slip;
-        if (start == "map")
-          world.start = StartMode::map_start;
-        else if (start == "random-corner")
-          world.start = StartMode::random_corner;
-        else
-          throw ConfigError("start", fmt::format("'{}' is not 'map' or 'random-corner'", start));
+        world.start = start_mode(start);
         world.validate();
         DetectionRunConfig run;
         run.episodes = episodes;
         run.max_steps = max_steps;
         run.sarsa = make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, 0.0);
-        const GridWorld env(to_map(map), world);
+        const auto grid = to_map(map);
+        if (grid->motion() == Motion::heading)
+          throw ConfigError("map", fmt::format("'{}' has heading motion: record_sarsa_experience runs the compass "
+                                               "agent; log a HeadingEnv with your own agent (docs/heading-rooms.md)",
+                                               grid->name()));
+        const GridWorld env(grid, world);
         return experience_dict(record_sarsa_experience(env, run, static_cast<std::uint64_t>(seed)));
       },
       py::arg("map"), py::arg("slip") = GridWorldConfig{}.slip, py::arg("episodes") = DetectionRunConfig{}.episodes,

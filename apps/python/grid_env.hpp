@@ -1,17 +1,22 @@
 #pragma once
-// The Python grid env (declared here so the options bindings can plan on its model).
+// The Python envs (declared here so the options bindings can plan on the grid env's model).
+#include <type_traits>
+
 #include "bind_common.hpp"
 #include "subgoal/error.hpp"
 #include "subgoal/experiment.hpp"
 #include "subgoal/grid_world.hpp"
+#include "subgoal/heading_world.hpp"
 
 namespace subgoal::python {
 
-/// A GridWorld with the state Gymnasium keeps inside an env: the current state, the generator and
-/// the step count of the time limit (Gymnasium's TimeLimit wrapper, here a constructor argument).
-class GridEnv {
+/// A world (GridWorld or HeadingWorld) with the state Gymnasium keeps inside an env: the current
+/// state, the generator and the step count of the time limit (Gymnasium's TimeLimit wrapper, here
+/// a constructor argument).
+template <class World>
+class TabularEnv {
  public:
-  GridEnv(std::shared_ptr<const GridMap> map, GridWorldConfig config, int max_episode_steps)
+  TabularEnv(std::shared_ptr<const GridMap> map, GridWorldConfig config, int max_episode_steps)
       : world_(std::move(map), config), max_steps_(max_episode_steps) {
     if (max_steps_ < 0) max_steps_ = default_episode_cap(world_.map());
   }
@@ -41,8 +46,14 @@ class GridEnv {
 
   py::dict info(StateId s) const {
     py::dict d;
-    const Cell c = world_.map().cell(s);
-    d["cell"] = py::make_tuple(c.row, c.col);
+    if constexpr (std::is_same_v<World, HeadingWorld>) {
+      const Cell c = world_.map().cell(HeadingWorld::cell_of(s));
+      d["cell"] = py::make_tuple(c.row, c.col);
+      d["heading"] = static_cast<int>(HeadingWorld::heading_of(s));
+    } else {
+      const Cell c = world_.map().cell(s);
+      d["cell"] = py::make_tuple(c.row, c.col);
+    }
     return d;
   }
 
@@ -54,12 +65,12 @@ class GridEnv {
   }
   Rng& rng() { return shared_ ? *shared_ : rng_; }
 
-  const GridWorld& world() const { return world_; }
+  const World& world() const { return world_; }
   int max_steps() const { return max_steps_; }
   StateId state() const { return state_; }
 
  private:
-  GridWorld world_;
+  World world_;
   Rng rng_{0};
   py::object owner_;       // keeps a shared generator alive
   Rng* shared_ = nullptr;  // the shared generator, when use_rng was called
@@ -68,5 +79,8 @@ class GridEnv {
   int max_steps_;
   bool started_ = false;
 };
+
+using GridEnv = TabularEnv<GridWorld>;
+using HeadingEnv = TabularEnv<HeadingWorld>;
 
 }  // namespace subgoal::python

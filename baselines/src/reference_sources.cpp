@@ -15,7 +15,10 @@ OracleConfig OracleConfig::from_params(const ParamMap& params) { return read_par
 OracleSource::OracleSource(const SourceContext& context, OracleConfig config)
     : SubgoalSource(context, config.postprocess), scores_(static_cast<std::size_t>(context.num_states()), 0.0) {
   config.validate();
-  for (const auto& group : map("the ground truth (its bottleneck groups)").bottleneck_groups()) {
+  const auto& groups = has_map() || context.truth_groups.empty()
+                           ? map("the ground truth (its bottleneck groups)").bottleneck_groups()
+                           : context.truth_groups;
+  for (const auto& group : groups) {
     for (StateId s : group) scores_[static_cast<std::size_t>(s)] = 1.0;
   }
 }

@@ -37,6 +37,7 @@ PAGES = ['docs/result-format.md', 'docs/performance.md', 'docs/downstream-result
          'docs/sources/relative-novelty.md', 'docs/sources/q-cut.md', 'docs/sources/eigenoptions.md', 'docs/sources/README.md']
 # Pages too slow to rerun in a test: they must name the commit they were measured on.
 SLOW_PAGES = ['docs/result-format.md', 'docs/performance.md', 'docs/downstream-results.md', 'docs/mpi.md', 'docs/held-out.md',
+              'docs/heading-rooms.md',
               'docs/sources/eigenoptions.md', 'docs/sources/README.md', 'docs/goal-sweep.md',
               'docs/paper-results.md']
 COMMANDS = ('compare', 'detect', 'train', 'options', 'continuous')

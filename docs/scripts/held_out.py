@@ -3,6 +3,7 @@
 
 usage: held_out.py touching SUBGOAL OUT     (about 1 s)
        held_out.py table SUBGOAL OUT        (about 10 min on 2 cores: the held-out benchmark)
+       held_out.py heading-table SUBGOAL OUT
 
 touching  Generates the maps of seeds 0..999 (`subgoal compare --envs rooms-v1:seeds=0..999
           --sources oracle --runs 1 --episodes 1 --slips 0`, whose manifest holds every map's text
@@ -15,6 +16,8 @@ table     Runs the page's `subgoal compare --envs rooms-v1:test --sources all --
           the column padding of the stdout differs) into OUT/p<slip> and prints the page's table
           from the runs' pooled.csv: every cell as the CLI prints it, mean [95% interval over
           maps], the chance columns the count-matched chance level of the same runs.
+heading-table  The same on the heading family's test maps, `--envs heading:rooms-v1:test`
+          (docs/heading-rooms.md).
 An existing OUT/<run>/results.json is reused, so `table` can be rerun on finished runs."""
 import csv, json, os, subprocess, sys
 
@@ -48,12 +51,12 @@ def cell(rows, metric, nd=2):
     mean, lo, hi = (float(rows[metric][k]) for k in ('mean', 'lo', 'hi'))
     return f'{mean:.{nd}f} [{lo:.{nd}f}, {hi:.{nd}f}]'  # printf's rounding, as the CLI's table
 
-def table(binary, out):
+def table(binary, out, envs='rooms-v1:test'):
     cols = [('F1@0', 'f1_r0'), ('F1@1', 'f1_r1'), ('P@1', 'precision_r1'), ('R@1', 'recall_r1')]
     print('| p | source | ' + ' | '.join(f'{n} | chance' for n, _ in cols) + ' | path-R@1 | subgoals |')
     print('|' + '---|' * (2 + 2 * len(cols) + 2))
     for p in ('0', '0.33', '0.5'):
-        run = compare(binary, os.path.join(out, 'p' + p), ['--envs', 'rooms-v1:test', '--sources', 'all', '--slips', p, '--runs', '3'])
+        run = compare(binary, os.path.join(out, 'p' + p), ['--envs', envs, '--sources', 'all', '--slips', p, '--runs', '3'])
         order = json.load(open(os.path.join(run, 'results.json')))['config']['sources']
         order = [s if isinstance(s, str) else s.get('name') for s in order]
         by = {}
@@ -65,10 +68,12 @@ def table(binary, out):
                   + f' | {cell(rows, "path_recall_r1")} | {cell(rows, "detected", 1)} |')
 
 def main():
-    if len(sys.argv) != 4 or sys.argv[1] not in ('touching', 'table'): sys.exit(__doc__)
+    commands = {'touching': touching, 'table': table,
+                'heading-table': lambda binary, out: table(binary, out, 'heading:rooms-v1:test')}
+    if len(sys.argv) != 4 or sys.argv[1] not in commands: sys.exit(__doc__)
     binary, out = os.path.abspath(sys.argv[2]), os.path.abspath(sys.argv[3])
     os.makedirs(out, exist_ok=True)
-    (touching if sys.argv[1] == 'touching' else table)(binary, out)
+    commands[sys.argv[1]](binary, out)
 
 if __name__ == '__main__':
     main()

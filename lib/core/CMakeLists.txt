@@ -14,6 +14,7 @@ subgoal_add_library(core
     src/param_table.cpp
     src/grid_map.cpp
     src/grid_world.cpp
+    src/heading_world.cpp
     src/benchmark_rooms.cpp
     src/room_generator.cpp
     src/large_maps.cpp

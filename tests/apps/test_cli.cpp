@@ -51,7 +51,8 @@ namespace {
 // rooms:12x14 and rooms:12x14:seed=3; "open-1e4, open-1e5" gives both aliases.
 std::vector<std::string> sample_names(std::string syntax) {
   const auto fill = [](std::string text) {
-    for (const auto& [from, to] : {std::pair<std::string, std::string>{"RxC", "12x14"}, {"A..B", "4..6"}, {"=N", "=3"}})
+    for (const auto& [from, to] :
+         {std::pair<std::string, std::string>{"RxC", "12x14"}, {"A..B", "4..6"}, {"=N", "=3"}, {"NAME", "four-rooms"}})
       for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
         text.replace(at, from.size(), to);
     return text;

@@ -11,7 +11,8 @@ import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-CHECKED = [ROOT / "docs" / "examples" / "python_tutorial.py", ROOT / "apps" / "python" / "bench" / "bench_batch.py"]
+CHECKED = [ROOT / "docs" / "examples" / "python_tutorial.py", ROOT / "docs" / "examples" / "heading_rooms.py",
+           ROOT / "apps" / "python" / "bench" / "bench_batch.py"]
 MISUSE = '''import numpy as np
 import subgoal
 grid = subgoal.GridMap.builtin(3)

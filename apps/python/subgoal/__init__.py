@@ -31,7 +31,7 @@ from ._subgoal import (  # noqa: F401
     save_transitions,
 )
 from ._subgoal import _run_option_learner_cxx  # noqa: F401
-from .envs import Discrete, GridEnv, OptionsWrapper, make, run_episode, run_option_episode  # noqa: F401
+from .envs import Discrete, GridEnv, HeadingEnv, OptionsWrapper, make, run_episode, run_option_episode  # noqa: F401
 
 TRANSITION_COLUMNS = ("episode", "state", "action", "reward", "next_state", "terminated", "truncated")
 """The columns of a transition log, in the order Source.observe_batch takes them."""

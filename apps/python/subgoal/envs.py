@@ -7,6 +7,7 @@ observations (state ids): ``reset(*, seed=None, options=None) -> (obs, info)`` a
 from __future__ import annotations
 
 from ._subgoal import GridEnv as _GridEnv
+from ._subgoal import HeadingEnv as _HeadingEnv
 from ._subgoal import Rng
 
 _STREAM_OPTIONS = 0x6F7074696F6E73  # separates the wrapper's draws from the env's for one seed
@@ -37,17 +38,33 @@ class Discrete:
         return f"Discrete({self.n})"
 
 
+def _add_spaces(env) -> None:
+    """Gymnasium's observation_space and action_space on one of the library's envs."""
+    env.observation_space = Discrete(env.num_states)
+    env.action_space = Discrete(env.num_actions)
+
+
 class GridEnv(_GridEnv):
     __doc__ = _GridEnv.__doc__
 
     def __init__(self, map, **kwargs):
         super().__init__(map, **kwargs)
-        self.observation_space = Discrete(self.num_states)
-        self.action_space = Discrete(self.num_actions)
+        _add_spaces(self)
 
 
-def make(name: str, **kwargs) -> GridEnv:
-    """A built-in room (or map text) as a GridEnv, like ``gymnasium.make``; kwargs go to GridEnv."""
+class HeadingEnv(_HeadingEnv):
+    __doc__ = _HeadingEnv.__doc__
+
+    def __init__(self, map, **kwargs):
+        super().__init__(map, **kwargs)
+        _add_spaces(self)
+
+
+def make(name: str, **kwargs) -> GridEnv | HeadingEnv:
+    """A built-in room (or map text) as an env, like ``gymnasium.make``: a HeadingEnv for a
+    ``heading:NAME`` name, else a GridEnv; kwargs go to the env."""
+    if name.startswith("heading:"):
+        return HeadingEnv(name, **kwargs)
     return GridEnv(name, **kwargs)
 
 

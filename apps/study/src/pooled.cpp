@@ -56,8 +56,7 @@ std::vector<PooledRow> pool_over_maps(const SweepConfig& config, const SweepResu
           const RunResult& run = result.runs[static_cast<std::size_t>((m * num_slips + p) * config.runs + r)];
           const SubgoalList& list =
               run.history[static_cast<std::size_t>(k)][static_cast<std::size_t>(episode - 1)].subgoals;
-          std::vector<Cell> cells;
-          for (StateId s : list) cells.push_back(map.cell(s));
+          const std::vector<Cell> cells = subgoal_cells(map, list);
           const ChanceScore chance =
               count_matched_chance(map, truth, static_cast<int>(cells.size()), 32, derive_seed(run.seed, cells.size()));
           for (int tol = 0; tol < 2; ++tol) {

@@ -1,5 +1,6 @@
 #include "subgoal/study/sweep.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -26,14 +27,14 @@ void SweepConfig::validate() const {
 
 namespace {
 
-RunResult execute_run(const SweepConfig& config, const SourceRegistry& registry, const GridWorld& map_world,
-                      int map_index, int slip_index, int run) {
+RunResult execute_run(const SweepConfig& config, const SourceRegistry& registry, const World& map_world, int map_index,
+                      int slip_index, int run) {
   RunResult result;
   result.map_index = map_index;
   result.slip_index = slip_index;
   result.run = run;
   result.seed = config.seed + static_cast<std::uint64_t>(run);
-  const GridWorld env = map_world.with_slip(config.slips[static_cast<std::size_t>(slip_index)], config.start);
+  const World env = with_slip(map_world, config.slips[static_cast<std::size_t>(slip_index)], config.start);
   const NamedDetectionRun detection =
       run_named_detection(env, registry, config.sources, config.source_params, config.run, result.seed);
   result.history.assign(detection.sources.size(), {});
@@ -50,14 +51,17 @@ RunResult execute_run(const SweepConfig& config, const SourceRegistry& registry,
   return result;
 }
 
-std::vector<Cell> cells_of(const GridMap& map, const SubgoalList& list) {
+}  // namespace
+
+std::vector<Cell> subgoal_cells(const GridMap& map, const SubgoalList& list) {
   std::vector<Cell> cells;
   cells.reserve(list.size());
-  for (StateId s : list) cells.push_back(map.cell(s));
+  for (StateId s : list) {
+    const Cell c = map.cell(map.motion() == Motion::heading ? HeadingWorld::cell_of(s) : s);
+    if (map.motion() == Motion::compass || std::find(cells.begin(), cells.end(), c) == cells.end()) cells.push_back(c);
+  }
   return cells;
 }
-
-}  // namespace
 
 MetricRow score_runs(const GridMap& map, const TruthIndex& truth, std::span<const RunResult* const> runs,
                      int source_index, int checkpoint) {
@@ -72,7 +76,7 @@ MetricRow score_runs(const GridMap& map, const TruthIndex& truth, std::span<cons
     std::vector<std::vector<Cell>> cells;
     std::vector<SubgoalList> lists;
     for (int e = 0; e < checkpoint; ++e) {
-      cells.push_back(cells_of(map, hist[e].subgoals));
+      cells.push_back(subgoal_cells(map, hist[e].subgoals));
       lists.push_back(hist[e].subgoals);
     }
     for (int tol = 0; tol < 2; ++tol) {
@@ -128,21 +132,23 @@ bool run_result_fits(const SweepConfig& config, std::size_t task, const RunResul
       run.seed != config.seed + static_cast<std::uint64_t>(i.run) || run.episodes.size() != episodes ||
       run.history.size() != config.sources.size() || run.final_scores.size() != config.sources.size())
     return false;
-  const auto states = static_cast<std::size_t>(config.maps[static_cast<std::size_t>(i.map)]->num_states());
+  const GridMap& map = *config.maps[static_cast<std::size_t>(i.map)];
+  const auto states =
+      static_cast<std::size_t>(map.motion() == Motion::heading ? 4 * map.num_states() : map.num_states());
   for (std::size_t k = 0; k < config.sources.size(); ++k)
     if (run.history[k].size() != episodes || run.final_scores[k].size() != states) return false;
   return true;
 }
 
-std::vector<GridWorld> sweep_worlds(const SweepConfig& config) {
-  std::vector<GridWorld> worlds;
+std::vector<World> sweep_worlds(const SweepConfig& config) {
+  std::vector<World> worlds;
   worlds.reserve(config.maps.size());
-  for (const auto& map : config.maps) worlds.emplace_back(map, GridWorldConfig{});
+  for (const auto& map : config.maps) worlds.push_back(make_world(map));
   return worlds;
 }
 
 RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task,
-                         std::span<const GridWorld> worlds) {
+                         std::span<const World> worlds) {
   const TaskIndex i = task_index(config, task);
   return execute_run(config, registry, worlds[static_cast<std::size_t>(i.map)], i.map, i.slip, i.run);
 }
@@ -154,7 +160,7 @@ SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry,
   const std::size_t total = sweep_task_count(config);
   std::vector<RunResult> runs(total);
   study::ProgressReporter reporter(static_cast<long long>(total), progress);
-  const std::vector<GridWorld> worlds = sweep_worlds(config);
+  const std::vector<World> worlds = sweep_worlds(config);
   study::for_each_run(total, config.threads, [&](std::size_t task) {
     runs[task] = run_sweep_task(config, registry, task, worlds);
     reporter.add(1);

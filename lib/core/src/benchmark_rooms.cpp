@@ -155,7 +155,22 @@ const std::vector<BenchmarkRoom>& benchmark_rooms() {
   return rooms;
 }
 
+bool is_heading_name(std::string_view name) noexcept { return name.starts_with(heading_prefix); }
+
+std::string_view without_heading_prefix(std::string_view name) noexcept {
+  return is_heading_name(name) ? name.substr(heading_prefix.size()) : name;
+}
+
 std::string canonical_room_name(std::string_view name) {
+  if (is_heading_name(name)) {
+    const std::string_view inner = without_heading_prefix(name);
+    if (is_heading_name(inner)) throw ConfigError("env", fmt::format("'{}': 'heading:' is given twice", name));
+    if (is_large_map_name(inner))
+      throw ConfigError("env", fmt::format("'{}': heading motion is offered on the benchmark rooms and rooms-v1 maps, "
+                                           "not on large maps (4 states a cell)",
+                                           name));
+    return std::string(heading_prefix) + canonical_room_name(inner);
+  }
   // Generated maps (room_generator.hpp) are addressed as rooms-v1:seed=N.
   if (is_generated_rooms_name(name))
     return fmt::format("{}:seed={}", generated_rooms_family, generated_rooms_seed(name));
@@ -202,12 +217,17 @@ std::span<const GeneratedMapFamily> generated_map_families() noexcept {
        "the same area in 9 x 9 rooms, one seeded doorway per adjacent pair; N in [0, 2^63), default 0", true},
       {"open-1e4, open-1e5, open-1e6", "open rooms of 100x100, 316x316 and 1000x1000 cells", true},
       {"rooms-1e4, rooms-1e5, rooms-1e6[:seed=N]", "rooms maps over 110x110, 348x348 and 1100x1100 cells", true},
+      {"heading:NAME",
+       "the rooms of NAME (a benchmark room or a rooms-v1 name, :dev and :test included) under MiniGrid-style motion: "
+       "state = cell x 4 headings, actions turn left, turn right, forward (docs/heading-rooms.md)",
+       true},
   };
   return families;
 }
 
 GridMap load_benchmark_room(std::string_view name) {
   const std::string canonical = canonical_room_name(name);
+  if (is_heading_name(canonical)) return load_benchmark_room(without_heading_prefix(canonical)).with_heading_motion();
   if (is_generated_rooms_name(canonical)) return load_generated_rooms(canonical);
   if (is_large_map_name(canonical)) return load_large_map(canonical);
   for (const auto& room : benchmark_rooms())

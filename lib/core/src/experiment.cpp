@@ -16,7 +16,42 @@ void DetectionRunConfig::validate() const {
   sarsa.validate();
 }
 
-int default_episode_cap(const GridMap& map) { return map.episode_cap() > 0 ? map.episode_cap() : 100; }
+int default_episode_cap(const GridMap& map) {
+  const int cap = map.episode_cap() > 0 ? map.episode_cap() : 100;
+  return map.motion() == Motion::heading ? 2 * cap : cap;
+}
+
+int world_num_states(const GridMap& map) noexcept {
+  return map.motion() == Motion::heading ? 4 * map.num_states() : map.num_states();
+}
+
+World make_world(std::shared_ptr<const GridMap> map, GridWorldConfig config) {
+  if (!map) throw Error("make_world: null map");
+  if (map->motion() == Motion::heading) return HeadingWorld(std::move(map), config);
+  return GridWorld(std::move(map), config);
+}
+
+World with_slip(const World& world, double slip, StartMode start) {
+  return std::visit([&](const auto& w) -> World { return w.with_slip(slip, start); }, world);
+}
+
+int num_states(const World& world) noexcept {
+  return std::visit([](const auto& w) { return w.num_states(); }, world);
+}
+
+const GridMap& map_of(const World& world) noexcept {
+  return std::visit([](const auto& w) -> const GridMap& { return w.map(); }, world);
+}
+
+SourceContext source_context(const World& world, std::uint64_t seed) {
+  if (const auto* heading = std::get_if<HeadingWorld>(&world)) {
+    SourceContext context = graph_context(heading->neighbourhood(), heading->num_actions(), seed);
+    context.truth_groups = heading->doorway_states();
+    return context;
+  }
+  const GridWorld& grid = std::get<GridWorld>(world);
+  return SourceContext{grid.map_ptr(), grid.num_actions(), seed};
+}
 
 namespace {
 /// Adapts the sources and plain observers to the loop's observer hooks.
@@ -67,8 +102,10 @@ Sarsa::Behaviour acting_behaviour(ActingMode acting, std::span<SubgoalSource* co
   throw ConfigError("acting", "acting mode 'free-energy' needs the free-energy source in the run");
 }
 
-std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner, std::span<SubgoalSource* const> sources,
-                                         const DetectionRunConfig& config, Rng& rng, const DetectionHooks& hooks) {
+namespace {
+template <class Env>
+std::vector<EpisodeRecord> run_detection_on(const Env& env, Sarsa& learner, std::span<SubgoalSource* const> sources,
+                                            const DetectionRunConfig& config, Rng& rng, const DetectionHooks& hooks) {
   config.validate();
   if (learner.num_states() != env.num_states() || learner.num_actions() != env.num_actions())
     throw Error("run_detection: the learner's table does not match the environment");
@@ -90,17 +127,29 @@ std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner, s
   }
   return history;
 }
+}  // namespace
+
+std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner, std::span<SubgoalSource* const> sources,
+                                         const DetectionRunConfig& config, Rng& rng, const DetectionHooks& hooks) {
+  return run_detection_on(env, learner, sources, config, rng, hooks);
+}
+
+std::vector<EpisodeRecord> run_detection(const HeadingWorld& env, Sarsa& learner,
+                                         std::span<SubgoalSource* const> sources, const DetectionRunConfig& config,
+                                         Rng& rng, const DetectionHooks& hooks) {
+  return run_detection_on(env, learner, sources, config, rng, hooks);
+}
 
 long long observed_state_bound(const GridMap& map, const DetectionRunConfig& config) {
   const long long cap = config.max_steps > 0 ? config.max_steps : default_episode_cap(map);
-  return std::min<long long>(map.num_states(), static_cast<long long>(config.episodes) * (cap + 1));
+  return std::min<long long>(world_num_states(map), static_cast<long long>(config.episodes) * (cap + 1));
 }
 
 void check_source_selection(const SourceRegistry& registry, std::span<const std::shared_ptr<const GridMap>> maps,
                             std::span<const std::string> names, const SourceParams& params, std::uint64_t seed,
                             const DetectionRunConfig* run) {
   for (const auto& map : maps) {
-    SourceContext probe{map, map->num_actions(), seed};
+    SourceContext probe = source_context(make_world(map), seed);
     if (run != nullptr) probe.max_observed_states = observed_state_bound(*map, *run);
     for (const std::string& name : names) (void)registry.create(name, probe, params_of(params, name));
   }
@@ -109,20 +158,24 @@ void check_source_selection(const SourceRegistry& registry, std::span<const std:
       throw ConfigError("param", fmt::format("parameters given for '{}', which is not among the sources", name));
 }
 
-NamedDetectionRun run_named_detection(const GridWorld& env, const SourceRegistry& registry,
+NamedDetectionRun run_named_detection(const World& env, const SourceRegistry& registry,
                                       std::span<const std::string> names, const SourceParams& params,
                                       const DetectionRunConfig& config, std::uint64_t seed,
                                       std::span<TransitionObserver* const> observers) {
-  NamedDetectionRun run{{}, Sarsa(env.num_states(), env.num_actions(), config.sarsa), {}};
-  SourceContext context{env.map_ptr(), env.num_actions(), seed};
-  context.max_observed_states = observed_state_bound(env.map(), config);
+  SourceContext context = source_context(env, seed);
+  NamedDetectionRun run{{}, Sarsa(num_states(env), context.num_actions, config.sarsa), {}};
+  context.max_observed_states = observed_state_bound(map_of(env), config);
   std::vector<SubgoalSource*> pointers;
   for (const std::string& name : names) {
     run.sources.push_back(registry.create(name, context, params_of(params, name)));
     pointers.push_back(run.sources.back().get());
   }
   Rng rng(seed);
-  run.episodes = run_detection(env, run.learner, pointers, config, rng, {{}, observers, {}});
+  run.episodes = std::visit(
+      [&](const auto& world) {
+        return run_detection(world, run.learner, pointers, config, rng, {{}, observers, {}});
+      },
+      env);
   return run;
 }
 

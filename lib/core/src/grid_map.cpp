@@ -78,6 +78,7 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
     std::vector<int> columns;
   };
   std::vector<PendingGroup> explicit_groups;
+  int motion_line = 0;
 
   auto fail = [&](int line, int column, const std::string& message) -> void {
     throw ParseError(source_name, line, column, message);
@@ -107,6 +108,12 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
                  fmt::format("the name contains the control character 0x{:02X} (not allowed)",
                              static_cast<unsigned char>(rest[i])));
         map.name_ = std::string(rest);
+      } else if (keyword == "motion") {
+        if (toks.size() != 2 || (toks[1].first != "compass" && toks[1].first != "heading"))
+          fail(line.number, toks.size() > 1 ? toks[1].second : 1,
+               "'motion' takes one word: compass (up, down, left, right) or heading (turn left, turn right, forward)");
+        map.motion_ = toks[1].first == "heading" ? Motion::heading : Motion::compass;
+        motion_line = line.number;
       } else if (keyword == "cap") {
         if (toks.size() != 2) fail(line.number, 1, "'cap' takes one positive integer");
         map.episode_cap_ = read_int(toks[1], line.number);
@@ -132,7 +139,8 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
         explicit_groups.push_back(std::move(group));
       } else {
         fail(line.number, 1,
-             fmt::format("unknown directive '{}' (allowed: name, cap, teleport, transfer, bottleneck)", keyword));
+             fmt::format("unknown directive '{}' (allowed: name, cap, motion, teleport, transfer, bottleneck)",
+                         keyword));
       }
       continue;
     }
@@ -198,6 +206,9 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
     for (const Jump& other : list)
       if (other.from == pending.jump.from) fail(pending.line, 1, fmt::format("a second {} from the same cell", kind));
     list.push_back(pending.jump);
+    if (!pending.teleport && map.motion_ == Motion::heading)
+      fail(pending.line, 1,
+           fmt::format("a transfer action, which heading motion (line {}) does not have", motion_line));
   }
   for (const auto& pending : jumps) {
     if (!pending.teleport) continue;
@@ -290,6 +301,7 @@ std::string GridMap::to_text() const {
   std::ostringstream out;
   out << "name " << name_ << "\n";
   if (episode_cap_ > 0) out << "cap " << episode_cap_ << "\n";
+  if (motion_ == Motion::heading) out << "motion heading\n";
   for (StateId s = 0; s < num_states(); ++s) {
     if (s == start_) grid[cells_[s].row][cells_[s].col] = 'S';
     if (s == goal_) grid[cells_[s].row][cells_[s].col] = 'G';
@@ -305,6 +317,15 @@ std::string GridMap::to_text() const {
     out << "\n";
   }
   return out.str();
+}
+
+GridMap GridMap::with_heading_motion() const {
+  if (!transfers_.empty())
+    throw ConfigError("env", fmt::format("map '{}' has a transfer action, which heading motion does not have", name_));
+  GridMap copy = *this;
+  if (motion_ != Motion::heading) copy.name_ = "heading:" + name_;
+  copy.motion_ = Motion::heading;
+  return copy;
 }
 
 GridMap GridMap::with_goal(Cell goal) const {

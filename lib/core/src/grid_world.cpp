@@ -124,18 +124,8 @@ std::vector<Outcome> GridWorld::outcomes(StateId s, ActionId a) const {
   if (s < 0 || s >= num_states()) throw std::out_of_range(fmt::format("state {} outside [0, {})", s, num_states()));
   if (a < 0 || a >= num_actions_) throw std::out_of_range(fmt::format("action {} outside [0, {})", a, num_actions_));
   std::vector<Outcome> out;
-  auto add = [&](const StepResult& r, double p) {
-    if (p <= 0.0) return;
-    for (Outcome& o : out) {
-      if (o.next_state == r.next_state && o.reward == r.reward && o.terminated == r.terminated) {
-        o.probability += p;
-        return;
-      }
-    }
-    out.push_back({p, r.next_state, r.reward, r.terminated});
-  };
-  add(deterministic_step(s, a), 1.0 - config_.slip);
-  for (int d = 0; d < 4; ++d) add(deterministic_step(s, d), config_.slip / 4.0);
+  add_outcome(out, deterministic_step(s, a), 1.0 - config_.slip);
+  for (int d = 0; d < 4; ++d) add_outcome(out, deterministic_step(s, d), config_.slip / 4.0);
   return out;
 }
 

@@ -24,8 +24,8 @@ struct BenchmarkRoom {
 const std::vector<BenchmarkRoom>& benchmark_rooms();
 /// The map of a built-in room by versioned name or alias, or of a generated map by its address
 /// `rooms-v1:seed=N` (room_generator.hpp), or of a large map (`open:RxC`, `rooms:RxC:seed=N`, `open-1e6`, ...;
-/// large_maps.hpp). Throws ConfigError("env", ...) listing the valid names
-/// when unknown.
+/// large_maps.hpp), or of any of these but a large map under heading motion (`heading:NAME`).
+/// Throws ConfigError("env", ...) listing the valid names when unknown.
 GridMap load_benchmark_room(std::string_view name);
 /// The text of an open `rows` x `cols` room with walls around it, start at the top-left free cell
 /// and goal at the bottom-right one (no ground truth): the scaling workload of the benchmarks.
@@ -42,6 +42,13 @@ struct GeneratedMapFamily {
 /// The generated map families: rooms-v1 (one seed, a seed range, the dev and test splits), open
 /// and rooms maps of any size, and the large maps' size aliases.
 std::span<const GeneratedMapFamily> generated_map_families() noexcept;
+
+/// The name form of heading rooms: `heading:NAME` is the map NAME under heading motion
+/// (GridMap::with_heading_motion, heading_world.hpp), for NAME a built-in room or a rooms-v1 name.
+inline constexpr std::string_view heading_prefix = "heading:";
+bool is_heading_name(std::string_view name) noexcept;
+/// `name` without a leading `heading:`.
+std::string_view without_heading_prefix(std::string_view name) noexcept;
 
 /// Resolves an alias to the versioned name (returns `name` itself when already versioned; a
 /// generated map's address in its canonical form `rooms-v1:seed=N`, a large map's as `open:RxC` or

@@ -22,6 +22,18 @@ concept TabularEnvironment = requires(const E& env, Rng& rng, StateId s, ActionI
   { env.step(s, a, rng) } -> std::same_as<StepResult>;
 };
 
+/// Adds probability `p` of outcome `r` to an outcome list, merged with an equal outcome (same next
+/// state, reward and termination) when there is one; nothing for `p <= 0`. The models' `outcomes`.
+inline void add_outcome(std::vector<Outcome>& out, const StepResult& r, double p) {
+  if (p <= 0.0) return;
+  for (Outcome& o : out)
+    if (o.next_state == r.next_state && o.reward == r.reward && o.terminated == r.terminated) {
+      o.probability += p;
+      return;
+    }
+  out.push_back({p, r.next_state, r.reward, r.terminated});
+}
+
 /// A tabular model: exact outcome distributions, like Gymnasium's `P[s][a]`.
 template <class E>
 concept TabularModel = TabularEnvironment<E> && requires(const E& env, StateId s, ActionId a) {

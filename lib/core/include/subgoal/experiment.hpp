@@ -9,10 +9,12 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "subgoal/episode.hpp"
 #include "subgoal/grid_world.hpp"
+#include "subgoal/heading_world.hpp"
 #include "subgoal/sarsa.hpp"
 #include "subgoal/source.hpp"
 #include "subgoal/transition_graph.hpp"
@@ -94,6 +96,25 @@ struct DetectionHooks {
 /// Throws ConfigError when the acting mode needs a free-energy source and none is given.
 std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner, std::span<SubgoalSource* const> sources,
                                          const DetectionRunConfig& config, Rng& rng, const DetectionHooks& hooks = {});
+/// The same on heading rooms (heading_world.hpp).
+std::vector<EpisodeRecord> run_detection(const HeadingWorld& env, Sarsa& learner,
+                                         std::span<SubgoalSource* const> sources, const DetectionRunConfig& config,
+                                         Rng& rng, const DetectionHooks& hooks = {});
+
+/// The environment of a map, as its motion says: its GridWorld (compass moves, state = cell) or
+/// its HeadingWorld (turns and forward moves, state = cell x heading).
+using World = std::variant<GridWorld, HeadingWorld>;
+/// Builds the world of `map` under the map's motion. Throws as the world's constructor.
+World make_world(std::shared_ptr<const GridMap> map, GridWorldConfig config = {});
+/// The same world with another slip and start mode, sharing its tables (O(1)).
+World with_slip(const World& world, double slip, StartMode start);
+int num_states(const World& world) noexcept;
+/// The number of states of `map`'s world without building it: its cells, times 4 under heading motion.
+int world_num_states(const GridMap& map) noexcept;
+const GridMap& map_of(const World& world) noexcept;
+/// The context sources are created with on `world`: the grid map, or under heading motion the
+/// world's neighbourhood graph (the state-graph path).
+SourceContext source_context(const World& world, std::uint64_t seed);
 
 /// The behaviour policy the acting mode asks for: empty for epsilon-greedy; for
 /// ActingMode::free_energy the policy of the first source that offers one
@@ -113,7 +134,8 @@ void check_source_selection(const SourceRegistry& registry, std::span<const std:
                             const DetectionRunConfig* run = nullptr);
 
 /// The most distinct states a detection run with `config` can observe on `map`: an episode sees
-/// its start and one state per step, so episodes x (cap + 1), and never more than the map's states.
+/// its start and one state per step, so episodes x (cap + 1), and never more than the world's
+/// states (the map's cells, times 4 under heading motion).
 long long observed_state_bound(const GridMap& map, const DetectionRunConfig& config);
 
 /// One detection run with named sources: its sources (after the last episode), learner and
@@ -127,12 +149,13 @@ struct NamedDetectionRun {
 /// The per-run setup every study shares: creates the named sources for `env` with SourceContext
 /// seed = `seed`, a SARSA learner from `config.sarsa`, the generator `Rng(seed)`, resolves the
 /// acting mode, and runs `run_detection` with the given observers.
-NamedDetectionRun run_named_detection(const GridWorld& env, const SourceRegistry& registry,
+NamedDetectionRun run_named_detection(const World& env, const SourceRegistry& registry,
                                       std::span<const std::string> names, const SourceParams& params,
                                       const DetectionRunConfig& config, std::uint64_t seed,
                                       std::span<TransitionObserver* const> observers = {});
 
-/// The episode cap used for a map: its own `cap`, else 100.
+/// The episode cap used for a map: its own `cap`, else 100; twice that under heading motion (a
+/// turn costs a step).
 int default_episode_cap(const GridMap& map);
 
 }  // namespace subgoal

@@ -18,6 +18,10 @@ struct Jump {
   Cell to;
 };
 
+/// How the agent moves on a map's rooms: compass moves (GridWorld: up, down, left, right; state =
+/// cell) or MiniGrid-style turns and forward moves (HeadingWorld: state = cell x heading).
+enum class Motion { compass, heading };
+
 /// A parsed, validated grid map. State ids are the free cells in row-major order.
 class GridMap {
  public:
@@ -36,6 +40,12 @@ class GridMap {
   const std::string& name() const noexcept { return name_; }
   /// Episode cap from a `cap` directive, or 0 when the map sets none.
   int episode_cap() const noexcept { return episode_cap_; }
+  /// From a `motion` directive (default compass). Under heading motion the environment's states
+  /// are cells x 4 headings (HeadingWorld); `num_states()` and `cell()` stay the grid's cells.
+  Motion motion() const noexcept { return motion_; }
+  /// The same rooms under heading motion, named "heading:" + name (the name form `heading:NAME`).
+  /// Throws ConfigError("env", ...) for a map with a transfer action.
+  GridMap with_heading_motion() const;
 
   bool is_wall(Cell c) const noexcept;
   bool in_bounds(Cell c) const noexcept { return c.row >= 0 && c.row < rows_ && c.col >= 0 && c.col < cols_; }
@@ -65,6 +75,7 @@ class GridMap {
   int cols_ = 0;
   std::string name_;
   int episode_cap_ = 0;
+  Motion motion_ = Motion::compass;
   std::vector<StateId> index_;  // rows_*cols_, -1 for walls
   std::vector<Cell> cells_;
   StateId start_ = 0;

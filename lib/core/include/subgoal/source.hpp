@@ -38,6 +38,10 @@ struct SourceContext {
   /// whose cost grows with the observed graph refuses, when created, a bound beyond what it can
   /// solve, so the run fails before its episodes and not after. 0 = unknown (a replayed log, Python).
   long long max_observed_states = 0;
+  /// On a state graph whose environment knows its doorways (heading rooms: each doorway's cells
+  /// under every heading), the ground-truth groups in state ids, for the sources that read the
+  /// ground truth (the oracle); empty otherwise. Unused when `map` is set (the map's groups).
+  std::vector<std::vector<StateId>> truth_groups{};
   int num_states() const noexcept { return map ? map->num_states() : graph->num_vertices(); }
 };
 

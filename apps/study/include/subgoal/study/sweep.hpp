@@ -72,6 +72,11 @@ struct SweepResult {
   std::vector<GroundTruth> truths;  ///< per map
 };
 
+/// The cells of a subgoal list, as the metrics score it. Under heading motion a subgoal (cell,
+/// heading) counts as its cell, and a cell named under several headings counts once, so heading
+/// rooms are scored against the same doorway cells as their compass world (docs/heading-rooms.md).
+std::vector<Cell> subgoal_cells(const GridMap& map, const SubgoalList& list);
+
 /// The metrics of one (map, slip, source, checkpoint) cell over `runs` (each with the source's
 /// history up to `checkpoint`): the rows of `run_sweep`; `map_index` and `slip_index` are left 0.
 /// `truth` is the map's ground truth, indexed once per map.
@@ -83,15 +88,15 @@ MetricRow score_runs(const GridMap& map, const TruthIndex& truth, std::span<cons
 SweepResult run_sweep(const SweepConfig& config, const SourceRegistry& registry, const ProgressCallback& progress = {});
 
 /// The pieces of run_sweep, for front ends that checkpoint completed runs (`subgoal compare
-/// --resume`, the MPI ranks): the number of runs, the grid world of each map (built once,
-/// O(states) each; every run derives its world from it by GridWorld::with_slip, which on a
+/// --resume`, the MPI ranks): the number of runs, the world of each map (built once,
+/// O(states) each; every run derives its world from it by with_slip, which on a
 /// 10^6-state map saves about 0.2 s a run), one run by its index in (map, slip, run) order, and the
 /// scoring of all runs. `score_sweep(config, runs)` with every `run_sweep_task` result equals
 /// `run_sweep(config, ...)` exactly.
 std::size_t sweep_task_count(const SweepConfig& config);
-std::vector<GridWorld> sweep_worlds(const SweepConfig& config);
+std::vector<World> sweep_worlds(const SweepConfig& config);
 RunResult run_sweep_task(const SweepConfig& config, const SourceRegistry& registry, std::size_t task,
-                         std::span<const GridWorld> worlds);
+                         std::span<const World> worlds);
 SweepResult score_sweep(const SweepConfig& config, std::vector<RunResult> runs);
 /// Whether `run` can be task `task`'s result: its map, slip, run index and seed are the task's,
 /// and it holds one history per source with one entry per episode (a stored `--resume` unit is
