@@ -149,8 +149,7 @@ DetectDocument detect_document(const DetectOptions& o, const SweepConfig& config
     nlohmann::json rj = run_json(config, run, true, states_in_json);
     if (!states_in_json) point_at_state_sidecars(rj, run, sources, source_stems, "");
     for (std::size_t k = 0; k < sources.size(); ++k) {
-      std::vector<Cell> cells;
-      for (StateId s : run.history[k].back().subgoals) cells.push_back(map.cell(s));
+      const std::vector<Cell> cells = subgoal_cells(map, run.history[k].back().subgoals);  // heading: the cells
       nlohmann::json metrics = nlohmann::json::object();
       for (int tol = 0; tol < 2; ++tol) {
         const DetectionScore sc = score_detection(cells, truth, tol);
@@ -244,8 +243,7 @@ void print_detect(const DetectOptions& o, const SweepConfig& config, const Sweep
                                                    fmt::format("subgoals after episode {}", config.run.episodes), "P@0",
                                                    "R@0", "F1@0", "P@1", "R@1", "F1@1"}};
     for (const RunResult& run : result.runs) {
-      std::vector<Cell> cells;
-      for (StateId s : run.history[k].back().subgoals) cells.push_back(map.cell(s));
+      const std::vector<Cell> cells = subgoal_cells(map, run.history[k].back().subgoals);
       const DetectionScore s0 = score_detection(cells, truth, 0), s1 = score_detection(cells, truth, 1);
       rows.push_back(
           {std::to_string(run.run), std::to_string(run.seed), cells_text(map, run.history[k].back().subgoals),

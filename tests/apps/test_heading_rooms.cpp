@@ -68,7 +68,7 @@ TEST_CASE("heading rooms: the rooms-v1 family by name is pooled over its maps, a
 
 TEST_CASE("heading rooms: detect runs by name, and a log replay, options and train refuse heading motion (exit 2)") {
   const fs::path dir = fresh_dir("heading-detect");
-  const auto d = cli({"detect", "--env", "heading:two-rooms", "--source", "betweenness,free-energy", "--runs", "1",
+  const auto d = cli({"detect", "--env", "heading:two-rooms", "--source", "oracle,betweenness,free-energy", "--runs", "1",
                       "--episodes", "10", "--no-progress", "--figure-format", "png", "--out", dir.string()});
   INFO(d.err);
   REQUIRE(d.code == 0);
@@ -76,6 +76,9 @@ TEST_CASE("heading rooms: detect runs by name, and a log replay, options and tra
   CHECK(doc["coords"]["shape"] == json({4 * subgoal::load_benchmark_room("two-rooms").num_states(), 3}));
   CHECK(doc["coords"]["columns"] == json({"row", "col", "heading"}));
   CHECK(doc["ground_truth"][0][0].size() == 2);  // doorway cells, whatever the heading
+  // Each run's metrics score the subgoals' cells: the oracle's one doorway is found exactly.
+  CHECK(doc["runs"][0]["sources"]["oracle"]["metrics"]["r0"]["f1"] == 1.0);
+  CHECK(doc["runs"][0]["sources"]["oracle"]["metrics"]["r0"]["detected"] == 1);
   fs::remove_all(dir);
 
   const auto replay = cli({"detect", "--env", "heading:two-rooms", "--transitions", "no-such.csv"});
