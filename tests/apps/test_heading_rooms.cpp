@@ -68,8 +68,8 @@ TEST_CASE("heading rooms: the rooms-v1 family by name is pooled over its maps, a
 
 TEST_CASE("heading rooms: detect runs by name, and a log replay, options and train refuse heading motion (exit 2)") {
   const fs::path dir = fresh_dir("heading-detect");
-  const auto d = cli({"detect", "--env", "heading:two-rooms", "--source", "oracle,betweenness,free-energy", "--runs", "1",
-                      "--episodes", "10", "--no-progress", "--figure-format", "png", "--out", dir.string()});
+  const auto d = cli({"detect", "--env", "heading:two-rooms", "--source", "oracle,betweenness,free-energy", "--runs",
+                      "1", "--episodes", "10", "--no-progress", "--figure-format", "png", "--out", dir.string()});
   INFO(d.err);
   REQUIRE(d.code == 0);
   const json doc = json::parse(subgoal::read_file((dir / "result.json").string()));
