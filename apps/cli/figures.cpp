@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "subgoal/experiment.hpp"
 #include "subgoal/figures/grid.hpp"
 #include "subgoal/figures/heatmap.hpp"
 #include "subgoal/figures/line_plot.hpp"
@@ -16,7 +17,7 @@ namespace {
 /// A cell's value; under heading motion the largest over its four headings (scores hold one
 /// value per (cell, heading) state there), NaN-free headings first.
 double cell_value(const GridMap& map, std::span<const double> scores, StateId cell) {
-  if (map.motion() == Motion::compass || scores.size() != 4 * static_cast<std::size_t>(map.num_states()))
+  if (map.motion() == Motion::compass || scores.size() != static_cast<std::size_t>(world_num_states(map)))
     return static_cast<std::size_t>(cell) < scores.size() ? scores[static_cast<std::size_t>(cell)]
                                                           : std::numeric_limits<double>::quiet_NaN();
   double best = std::numeric_limits<double>::quiet_NaN();
@@ -44,7 +45,7 @@ figures::GridHeatmap score_map_spec(const GridMap& map, std::span<const double> 
   for (const auto& group : map.bottleneck_groups())
     for (StateId s : group) spec.ground_truth.push_back(map.cell(s));
   // Under heading motion a subgoal (cell, heading) is drawn at its cell.
-  for (StateId s : subgoals) spec.subgoals.push_back(map.cell(map.motion() == Motion::heading ? s / 4 : s));
+  for (StateId s : subgoals) spec.subgoals.push_back(state_cell(map, s));
   return spec;
 }
 }  // namespace

@@ -7,7 +7,7 @@
 
 #include "cli/npy.hpp"
 #include "cli/validate.hpp"
-#include "subgoal/heading_world.hpp"
+#include "subgoal/experiment.hpp"
 
 namespace subgoal::cli {
 namespace {
@@ -29,7 +29,7 @@ nlohmann::json cells_json(const GridMap& map, const SubgoalList& list) {
   nlohmann::json out = nlohmann::json::array();
   for (StateId s : list) {
     if (map.motion() == Motion::heading) {  // (row, col, heading): docs/result-format.md
-      const Cell c = map.cell(HeadingWorld::cell_of(s));
+      const Cell c = state_cell(map, s);
       out.push_back({c.row, c.col, s % 4});
     } else {
       out.push_back({map.cell(s).row, map.cell(s).col});
@@ -43,8 +43,7 @@ std::string cells_text(const GridMap& map, const SubgoalList& list) {
   for (StateId s : list) {
     if (!out.empty()) out += ' ';
     if (map.motion() == Motion::heading)
-      out += fmt::format("({},{},{})", map.cell(HeadingWorld::cell_of(s)).row, map.cell(HeadingWorld::cell_of(s)).col,
-                         "URDL"[s % 4]);
+      out += fmt::format("({},{},{})", state_cell(map, s).row, state_cell(map, s).col, "URDL"[s % 4]);
     else
       out += fmt::format("({},{})", map.cell(s).row, map.cell(s).col);
   }
@@ -153,7 +152,7 @@ nlohmann::json coords_entry(const GridMap& map, const std::string& file) {
   nlohmann::json columns = heading ? nlohmann::json{"row", "col", "heading"} : nlohmann::json{"row", "col"};
   return {{"file", file},
           {"dtype", "int32"},
-          {"shape", {heading ? 4 * map.num_states() : map.num_states(), heading ? 3 : 2}},
+          {"shape", {world_num_states(map), heading ? 3 : 2}},
           {"columns", std::move(columns)}};
 }
 
@@ -162,7 +161,7 @@ std::string coords_npy(const GridMap& map) {
     std::vector<std::int32_t> coords;
     for (StateId c = 0; c < map.num_states(); ++c)
       for (int h = 0; h < 4; ++h) coords.insert(coords.end(), {map.cell(c).row, map.cell(c).col, h});
-    return npy_int32(coords, {4 * static_cast<std::size_t>(map.num_states()), 3});
+    return npy_int32(coords, {static_cast<std::size_t>(world_num_states(map)), 3});
   }
   std::vector<std::int32_t> coords;
   coords.reserve(2 * static_cast<std::size_t>(map.num_states()));

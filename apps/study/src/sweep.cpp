@@ -57,7 +57,7 @@ std::vector<Cell> subgoal_cells(const GridMap& map, const SubgoalList& list) {
   std::vector<Cell> cells;
   cells.reserve(list.size());
   for (StateId s : list) {
-    const Cell c = map.cell(map.motion() == Motion::heading ? HeadingWorld::cell_of(s) : s);
+    const Cell c = state_cell(map, s);
     if (map.motion() == Motion::compass || std::find(cells.begin(), cells.end(), c) == cells.end()) cells.push_back(c);
   }
   return cells;
@@ -133,8 +133,7 @@ bool run_result_fits(const SweepConfig& config, std::size_t task, const RunResul
       run.history.size() != config.sources.size() || run.final_scores.size() != config.sources.size())
     return false;
   const GridMap& map = *config.maps[static_cast<std::size_t>(i.map)];
-  const auto states =
-      static_cast<std::size_t>(map.motion() == Motion::heading ? 4 * map.num_states() : map.num_states());
+  const auto states = static_cast<std::size_t>(world_num_states(map));
   for (std::size_t k = 0; k < config.sources.size(); ++k)
     if (run.history[k].size() != episodes || run.final_scores[k].size() != states) return false;
   return true;

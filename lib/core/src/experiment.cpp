@@ -25,6 +25,10 @@ int world_num_states(const GridMap& map) noexcept {
   return map.motion() == Motion::heading ? 4 * map.num_states() : map.num_states();
 }
 
+Cell state_cell(const GridMap& map, StateId s) noexcept {
+  return map.cell(map.motion() == Motion::heading ? HeadingWorld::cell_of(s) : s);
+}
+
 World make_world(std::shared_ptr<const GridMap> map, GridWorldConfig config) {
   if (!map) throw Error("make_world: null map");
   if (map->motion() == Motion::heading) return HeadingWorld(std::move(map), config);

@@ -111,6 +111,9 @@ World with_slip(const World& world, double slip, StartMode start);
 int num_states(const World& world) noexcept;
 /// The number of states of `map`'s world without building it: its cells, times 4 under heading motion.
 int world_num_states(const GridMap& map) noexcept;
+/// The grid cell of a state of `map`'s world: the state's own cell, or under heading motion the
+/// cell of (cell, heading). Precondition: 0 <= s < world_num_states(map).
+Cell state_cell(const GridMap& map, StateId s) noexcept;
 const GridMap& map_of(const World& world) noexcept;
 /// The context sources are created with on `world`: the grid map, or under heading motion the
 /// world's neighbourhood graph (the state-graph path).
