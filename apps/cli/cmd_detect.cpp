@@ -279,7 +279,7 @@ void print_detect(const DetectOptions& o, const SweepConfig& config, const Sweep
 /// --transitions rather than silently ignored.
 void refuse_run_flags_with_a_log(const DetectOptions& o, const CLI::App& sub) {
   if (o.transitions.empty()) return;
-  for (const char* flag : {"slip", "episodes", "start", "acting", "max-steps"})
+  for (const char* flag : {"slip", "episodes", "start", "acting", "max-steps", "experience", "experience-param"})
     if (sub.count(std::string("--") + flag) > 0)
       throw ConfigError(flag, fmt::format("--{} describes a run, and a replayed log was not run here (its episodes "
                                           "and moves are the log's): drop --{} or --transitions",

@@ -1,5 +1,5 @@
 // `subgoal list`: the built-in environments, the generated map families (their name syntax), the
-// registered sources and the schedule presets;
+// registered sources, the experience protocols and the schedule presets;
 // `subgoal list --params SOURCE`: a source's parameter table (generated from its config's table);
 // `subgoal list --flags COMMAND`: a command's flag table (generated from its listing).
 #include <ostream>
@@ -12,6 +12,7 @@
 #include "cli/common.hpp"
 #include "subgoal/benchmark_rooms.hpp"
 #include "subgoal/error.hpp"
+#include "subgoal/experience.hpp"
 #include "subgoal/param_table.hpp"
 #include "subgoal/sarsa.hpp"
 
@@ -67,7 +68,8 @@ int list_flags(const std::string& name, const std::string& format, Streams& io) 
 Command make_list_command() {
   return {
       "list",
-      "list built-in environments, generated map families, registered sources and schedule presets",
+      "list built-in environments, generated map families, registered sources, experience protocols and schedule "
+      "presets",
       [](CLI::App& sub, Streams& io) -> std::function<int()> {
         auto format = std::make_shared<std::string>("table");
         auto params = std::make_shared<std::string>();
@@ -123,6 +125,21 @@ Command make_list_command() {
             sources.push_back({info.name, info.summary});
             out["sources"].push_back({{"name", info.name}, {"summary", info.summary}});
           }
+          // The experience protocols with their parameters (KEY=DEFAULT), from their tables.
+          std::vector<std::vector<std::string>> protocols = {{"experience", "parameters", "description"}};
+          out["experience_protocols"] = nlohmann::json::array();
+          for (const ExperienceInfo& info : experience_protocols()) {
+            std::vector<std::string> keys;
+            nlohmann::json table = nlohmann::json::array();
+            for (const ParamDescriptor& d : info.parameters) {
+              keys.push_back(d.key + "=" + d.default_value);
+              table.push_back({{"key", d.key}, {"default", d.default_value}, {"allowed", d.allowed}, {"help", d.help}});
+            }
+            protocols.push_back(
+                {info.name, keys.empty() ? "-" : fmt::format("{}", fmt::join(keys, " ")), info.summary});
+            out["experience_protocols"].push_back(
+                {{"name", info.name}, {"summary", info.summary}, {"parameters", table}});
+          }
           std::vector<std::string> presets;
           for (auto p : Schedule::preset_names()) presets.emplace_back(p);
           out["schedules"] = presets;
@@ -131,7 +148,8 @@ Command make_list_command() {
           } else {
             io.out << format_table(envs) << "\n"
                    << format_table(generated) << "\n"
-                   << format_table(sources) << "\nschedule presets: " << fmt::format("{}", fmt::join(presets, ", "))
+                   << format_table(sources) << "\n"
+                   << format_table(protocols) << "\nschedule presets: " << fmt::format("{}", fmt::join(presets, ", "))
                    << "\n";
           }
           return 0;

@@ -42,6 +42,8 @@ struct TrainOptions {
   std::string sources = "free-energy";
   std::string learners = std::string(learner_name(DownstreamConfig{}.learners.front()));
   std::string schedule = "default";
+  std::string experience = "task";
+  std::vector<std::string> experience_params;
   std::string construction = std::string(option_construction_name(OptionBuildConfig{}.construction));
   std::string initiation = std::string(initiation_kind_name(OptionBuildConfig{}.initiation));
   std::string policy = std::string(policy_mode_name(DownstreamConfig{}.policy));
@@ -73,6 +75,9 @@ struct TrainOptions {
               "episodes of each detection run");
     v.choice("schedule", schedule, schedule_names(), "detection SARSA schedule preset");
     v.real("detection-discount", config.detection.sarsa.discount, ParamRange::closed(0, 1), "detection SARSA discount");
+    v.choice("detection-experience", experience, experience_names(),
+             "experience protocol of the detection runs (as compare --experience; docs/experience.md)");
+    v.texts("detection-experience-param", experience_params, "its parameter KEY=VALUE; repeatable");
     v.real("slip", config.world.slip, ParamRange::closed(0, 1), "probability p that an action fails");
     v.real("step-reward", config.world.step_reward, ParamRange::closed(-1e12, 1e12), "reward of an ordinary step");
     v.real("goal-reward", config.world.goal_reward, ParamRange::closed(-1e12, 1e12),
@@ -274,6 +279,7 @@ TrainPlan plan_train(const TrainOptions& o) {
   config.source_params = options_detail::source_params(o.params, config.sources);
   config.threads = o.output.threads;
   config.detection.sarsa.schedule = Schedule::preset(o.schedule);
+  config.detection.experience = parse_experience(o.experience, o.experience_params, "detection-experience-param");
   config.build.construction = parse_option_construction(o.construction);
   config.build.initiation = parse_initiation_kind(o.initiation);
   config.policy = parse_policy_mode(o.policy);
@@ -410,6 +416,7 @@ nlohmann::json train_config_json(const TrainPlan& plan, const TrainOptions& o) {
        {{"episodes", config.detection.episodes},
         {"schedule", o.schedule},  // the preset Schedule::preset(schedule) made config.detection's schedule
         {"discount", config.detection.sarsa.discount}}},
+
       {"world",
        {{"slip", config.world.slip},
         {"step_reward", config.world.step_reward},
@@ -446,6 +453,10 @@ nlohmann::json train_config_json(const TrainPlan& plan, const TrainOptions& o) {
   for (const auto& map : plan.maps) config_json["envs"].push_back(map_config_json(*map));
   for (LearnerKind k : config.learners) config_json["learners"].push_back(std::string(learner_name(k)));
   for (Cell c : config.transfer_goals) config_json["transfer_goals"].push_back({c.row, c.col});
+  // Absent for `task`, as in compare's results.
+  if (config.detection.experience.kind != ExperienceKind::task)
+    config_json["detection"]["experience"] = {{"name", experience_name(config.detection.experience.kind)},
+                                              {"params", experience_params(config.detection.experience)}};
   return config_json;
 }
 

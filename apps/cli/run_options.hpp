@@ -20,6 +20,8 @@ namespace subgoal::cli {
 
 /// The names of the SARSA schedule presets, as flag choices.
 const FlagChoices& schedule_names();
+/// The names of the experience protocols (experience.hpp), `logged` included, as flag choices.
+const FlagChoices& experience_names();
 
 /// Where and how a command shows its results: the flags of the `output` group, shared by every
 /// command that writes a result set. `formats` are the stdout formats the command offers.
@@ -65,7 +67,9 @@ struct RunOptions {
   std::string start = "map";
   std::string acting = "epsilon-greedy";
   int max_steps = DetectionRunConfig{}.max_steps;
-  std::vector<std::string> params;  ///< SOURCE.KEY=VALUE, or KEY=VALUE with a single source
+  std::string experience = "task";
+  std::vector<std::string> experience_params;  ///< KEY=VALUE of the protocol
+  std::vector<std::string> params;             ///< SOURCE.KEY=VALUE, or KEY=VALUE with a single source
   OutputFlags output;
 
   template <class V>
@@ -87,12 +91,22 @@ struct RunOptions {
     v.choice("acting", acting, {"epsilon-greedy", "free-energy"},
              "behaviour: epsilon-greedy or free-energy (sample pi*(.|s, m*))");
     v.integer("max-steps", max_steps, ParamRange::closed(0, 100'000'000), "episode cap (0 = the map's cap)");
+    v.choice("experience", experience, experience_names(),
+             "experience protocol every source sees: task (the default), random-walk, random-starts, multi-goal, "
+             "explorer; logged = --transitions of detect (docs/experience.md)");
+    v.texts("experience-param", experience_params,
+            "protocol parameter KEY=VALUE (multi-goal: period, goals; explorer: bonus); repeatable");
     v.texts("param", params,
             "source parameter SOURCE.KEY=VALUE (or KEY=VALUE with one source); repeatable; the keys: subgoal list "
             "--params SOURCE");
     output.visit(v);
   }
 };
+
+/// The protocol `name` with the KEY=VALUE texts of `flag` (e.g. --experience-param). Throws
+/// ConfigError naming the flag for a malformed or repeated entry, else as make_experience.
+ExperienceProtocol parse_experience(const std::string& name, const std::vector<std::string>& params,
+                                    const std::string& flag);
 
 /// Builds the sweep: validates everything (ConfigError naming the parameter) before any work.
 SweepConfig make_sweep(const RunOptions& options, std::vector<std::shared_ptr<const GridMap>> maps,

@@ -449,7 +449,8 @@ void bind_source_functions(py::module_& m) {
       "record_sarsa_experience",
       [](const py::object& map, double slip, int episodes, long long seed, int max_steps, const std::string& start,
          double discount, const std::string& schedule, const py::object& epsilon, const py::object& epsilon_decay,
-         const py::object& learning_rate, const py::object& learning_rate_decay) {
+         const py::object& learning_rate, const py::object& learning_rate_decay, const std::string& experience,
+         const py::object& experience_params) {
         if (seed < 0) throw py::value_error("seed: must be >= 0");
         GridWorldConfig world;
         world.slip = slip;
@@ -459,6 +460,8 @@ void bind_source_functions(py::module_& m) {
         run.episodes = episodes;
         run.max_steps = max_steps;
         run.sarsa = make_sarsa(discount, schedule, epsilon, epsilon_decay, learning_rate, learning_rate_decay, 0.0);
+        run.experience = make_experience(experience, to_params(experience_params));
+        run.validate();
         const auto grid = to_map(map);
         if (grid->motion() == Motion::heading)
           throw ConfigError("map", fmt::format("'{}' has heading motion: record_sarsa_experience runs the compass "
@@ -471,8 +474,12 @@ void bind_source_functions(py::module_& m) {
       py::arg("seed") = 1, py::arg("max_steps") = 0, py::arg("start") = "map", py::arg("discount") = 0.9,
       py::arg("schedule") = "default", py::arg("epsilon") = py::none(), py::arg("epsilon_decay") = py::none(),
       py::arg("learning_rate") = py::none(), py::arg("learning_rate_decay") = py::none(),
+      py::arg("experience") = "task", py::arg("experience_params") = py::none(),
       R"doc(The experience the library's SARSA agent produces in one run of `subgoal detect --seed SEED`
-(same settings), as a dict of numpy columns with next_action.)doc");
+(same settings), as a dict of numpy columns with next_action. `experience` is the protocol of
+`subgoal detect --experience` (task, random-walk, random-starts, multi-goal, explorer) and
+`experience_params` its parameters as a dict, e.g. {"period": 5}; docs/experience.md. Replayed
+through a Source, the log gives the sources exactly what that detect run gives them.)doc");
 
   m.def(
       "load_transitions", [](const std::string& path) { return experience_dict(load_transitions_csv(path)); },

@@ -2,6 +2,7 @@
 """The measured numbers of docs/held-out.md, from scratch.
 
 usage: held_out.py touching SUBGOAL OUT     (about 1 s)
+       held_out.py protocols SUBGOAL OUT [--quick]
        held_out.py table SUBGOAL OUT        (about 10 min on 2 cores: the held-out benchmark)
        held_out.py heading-table SUBGOAL OUT
 
@@ -18,6 +19,10 @@ table     Runs the page's `subgoal compare --envs rooms-v1:test --sources all --
           maps], the chance columns the count-matched chance level of the same runs.
 heading-table  The same on the heading family's test maps, `--envs heading:rooms-v1:test`
           (docs/heading-rooms.md).
+protocols The same command under every experience protocol (`--experience NAME`, docs/experience.md;
+          `task` is the `table` runs, reused) into OUT/<protocol>/p<slip>, and prints one F1 table per
+          protocol and the robustness table: each source's worst F1@1 over the protocols, per slip
+          (about 5 x the `table` time). `protocols --quick` runs 2 test maps, 1 run, 3 sources.
 An existing OUT/<run>/results.json is reused, so `table` can be rerun on finished runs."""
 import csv, json, os, subprocess, sys
 
@@ -67,13 +72,58 @@ def table(binary, out, envs='rooms-v1:test'):
             print(f'| {p} | `{s}` | ' + ' | '.join(f'{cell(rows, k)} | {cell(rows, "chance_" + k)}' for _, k in cols)
                   + f' | {cell(rows, "path_recall_r1")} | {cell(rows, "detected", 1)} |')
 
+PROTOCOLS = ('task', 'random-walk', 'random-starts', 'multi-goal', 'explorer')
+
+def pooled(run):
+    order = [s if isinstance(s, str) else s.get('name')
+             for s in json.load(open(os.path.join(run, 'results.json')))['config']['sources']]
+    by = {}
+    for r in csv.DictReader(open(os.path.join(run, 'pooled.csv'))):
+        by.setdefault(r['source'], {})[r['metric']] = r
+    return order, by
+
+def protocols(binary, out, quick=False):
+    args = (['--envs', 'rooms-v1:seeds=1000000..1000001', '--sources', 'free-energy,betweenness,random', '--runs', '1',
+             '--episodes', '10'] if quick else ['--envs', 'rooms-v1:test', '--sources', 'all', '--runs', '3'])
+    worst = {}  # (p, source) -> (F1@1 mean, cell text, protocol)
+    for protocol in PROTOCOLS:
+        print(f'\n**{protocol}**\n')
+        print('| p | source | F1@0 | chance | F1@1 | chance | path-R@1 | subgoals |')
+        print('|---|---|---|---|---|---|---|---|')
+        for p in ('0', '0.33', '0.5'):
+            # task is the default protocol: the `table` runs themselves (no --experience flag).
+            where = os.path.join(out, 'p' + p) if protocol == 'task' and not quick else os.path.join(out, protocol, 'p' + p)
+            extra = [] if protocol == 'task' else ['--experience', protocol]
+            order, by = pooled(compare(binary, where, [*args, '--slips', p, *extra]))
+            for s in order:
+                rows = by[s]
+                print(f'| {p} | `{s}` | {cell(rows, "f1_r0")} | {cell(rows, "chance_f1_r0")} | {cell(rows, "f1_r1")} | '
+                      f'{cell(rows, "chance_f1_r1")} | {cell(rows, "path_recall_r1")} | {cell(rows, "detected", 1)} |')
+                mean = float(rows['f1_r1']['mean'])
+                if (p, s) not in worst or mean < worst[p, s][0]:
+                    worst[p, s] = (mean, cell(rows, 'f1_r1'), protocol)
+    print('\n**Robustness: the worst F1@1 over the five protocols** (sorted by it within each slip)\n')
+    print('| p | source | worst F1@1 | under |')
+    print('|---|---|---|---|')
+    for p in ('0', '0.33', '0.5'):
+        for (q, s), (mean, text, protocol) in sorted(((k, v) for k, v in worst.items() if k[0] == p),
+                                                    key=lambda kv: -kv[1][0]):
+            print(f'| {p} | `{s}` | {text} | {protocol} |')
+
 def main():
     commands = {'touching': touching, 'table': table,
-                'heading-table': lambda binary, out: table(binary, out, 'heading:rooms-v1:test')}
-    if len(sys.argv) != 4 or sys.argv[1] not in commands: sys.exit(__doc__)
+                'heading-table': lambda binary, out: table(binary, out, 'heading:rooms-v1:test'),
+                'protocols': protocols}
+    quick = sys.argv[4:] == ['--quick']
+    if len(sys.argv) not in (4, 5) or sys.argv[1] not in commands or (len(sys.argv) == 5 and not quick) \
+            or (quick and sys.argv[1] != 'protocols'):
+        sys.exit(__doc__)
     binary, out = os.path.abspath(sys.argv[2]), os.path.abspath(sys.argv[3])
     os.makedirs(out, exist_ok=True)
-    commands[sys.argv[1]](binary, out)
+    if quick:
+        protocols(binary, out, quick=True)
+    else:
+        commands[sys.argv[1]](binary, out)
 
 if __name__ == '__main__':
     main()

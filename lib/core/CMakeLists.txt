@@ -28,6 +28,7 @@ subgoal_add_library(core
     src/thompson.cpp
     src/free_energy.cpp
     src/free_energy_fast.cpp
+    src/experience.cpp
     src/experiment.cpp
     src/logged_experience.cpp
   PRIVATE fmt::fmt $<BUILD_INTERFACE:Boost::headers>)

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "experience_driver.hpp"
 #include "subgoal/error.hpp"
 
 namespace subgoal {
@@ -14,6 +15,11 @@ void DetectionRunConfig::validate() const {
   if (max_steps < 0 || max_steps > 100'000'000)
     throw ConfigError("max-steps", fmt::format("{} is outside [0, 100000000] (0 = the map's cap)", max_steps));
   sarsa.validate();
+  experience.validate();
+  if (experience.sets_behaviour() && acting != ActingMode::epsilon_greedy)
+    throw ConfigError("experience", fmt::format("'{}' chooses the agent's actions itself: it needs acting "
+                                                "epsilon-greedy (the default), not free-energy",
+                                                experience_name(experience.kind)));
 }
 
 int default_episode_cap(const GridMap& map) {
@@ -115,7 +121,15 @@ std::vector<EpisodeRecord> run_detection_on(const Env& env, Sarsa& learner, std:
     throw Error("run_detection: the learner's table does not match the environment");
   for (SubgoalSource* src : sources)
     if (src->num_states() != env.num_states()) throw Error("run_detection: a source watches another environment");
-  const BehaviourScope behaviour(learner, hooks.behaviour ? hooks.behaviour : acting_behaviour(config.acting, sources));
+  // The protocol is set up first: multi-goal draws its goal list before the first episode.
+  detail::ExperienceDriver<Env> driver(env, config.experience, rng);
+  Sarsa::Behaviour chosen = driver.behaviour();
+  if (chosen && hooks.behaviour)
+    throw ConfigError("experience", fmt::format("'{}' chooses the agent's actions itself: the run was also given a "
+                                                "behaviour policy",
+                                                experience_name(config.experience.kind)));
+  if (!chosen) chosen = hooks.behaviour ? hooks.behaviour : acting_behaviour(config.acting, sources);
+  const BehaviourScope behaviour(learner, std::move(chosen));
   const int cap = config.max_steps > 0 ? config.max_steps : default_episode_cap(env.map());
   std::vector<EpisodeRecord> history;
   history.reserve(static_cast<std::size_t>(config.episodes));
@@ -123,7 +137,7 @@ std::vector<EpisodeRecord> run_detection_on(const Env& env, Sarsa& learner, std:
   for (int e = 0; e < config.episodes; ++e) {
     EpisodeRecord record;
     record.epsilon = learner.config().schedule.epsilon(learner.episode());
-    record.summary = run_episode(env, learner, rng, cap, fanout);
+    record.summary = driver.run(e, learner, rng, cap, fanout);
     record.sources.reserve(sources.size());
     for (SubgoalSource* src : sources) record.sources.push_back({src->subgoals(), src->threshold()});
     history.push_back(std::move(record));

@@ -259,32 +259,7 @@ GridMap GridMap::parse(std::string_view text, const std::string& source_name) {
   }
 
   // The goal must be reachable from the start by deterministic moves, teleports and transfers.
-  std::vector<bool> reached(map.cells_.size(), false);
-  std::deque<StateId> queue{map.start_};
-  reached[map.start_] = true;
-  auto land = [&](Cell cell) -> std::optional<StateId> {
-    auto id = map.state_at(cell);
-    if (!id) return std::nullopt;
-    for (const Jump& t : map.teleports_)
-      if (t.from == cell) return map.state_at(t.to);
-    return id;
-  };
-  while (!queue.empty()) {
-    const StateId s = queue.front();
-    queue.pop_front();
-    if (s == map.goal_) break;
-    const Cell cur = map.cells_[s];
-    std::vector<Cell> next = {
-        {cur.row - 1, cur.col}, {cur.row + 1, cur.col}, {cur.row, cur.col - 1}, {cur.row, cur.col + 1}};
-    for (const Jump& j : map.transfers_)
-      if (j.from == cur) next.push_back(j.to);
-    for (Cell n : next) {
-      if (auto id = land(n); id && !reached[*id]) {
-        reached[*id] = true;
-        queue.push_back(*id);
-      }
-    }
-  }
+  const std::vector<bool> reached = map.reached_from_start(map.goal_);
   if (!reached[map.goal_]) {
     const Cell g = map.cells_[map.goal_];
     fail(grid_line_numbers[g.row], g.col + 1, "the goal is unreachable from the start");
@@ -326,6 +301,44 @@ GridMap GridMap::with_heading_motion() const {
   if (motion_ != Motion::heading) copy.name_ = "heading:" + name_;
   copy.motion_ = Motion::heading;
   return copy;
+}
+
+std::vector<bool> GridMap::reached_from_start(StateId stop_at) const {
+  std::vector<bool> reached(cells_.size(), false);
+  std::deque<StateId> queue{start_};
+  reached[static_cast<std::size_t>(start_)] = true;
+  auto land = [&](Cell cell) -> std::optional<StateId> {
+    auto id = state_at(cell);
+    if (!id) return std::nullopt;
+    for (const Jump& t : teleports_)
+      if (t.from == cell) return state_at(t.to);
+    return id;
+  };
+  while (!queue.empty()) {
+    const StateId s = queue.front();
+    queue.pop_front();
+    if (s == stop_at) break;
+    const Cell cur = cells_[static_cast<std::size_t>(s)];
+    std::vector<Cell> next = {
+        {cur.row - 1, cur.col}, {cur.row + 1, cur.col}, {cur.row, cur.col - 1}, {cur.row, cur.col + 1}};
+    for (const Jump& j : transfers_)
+      if (j.from == cur) next.push_back(j.to);
+    for (Cell n : next) {
+      if (auto id = land(n); id && !reached[static_cast<std::size_t>(*id)]) {
+        reached[static_cast<std::size_t>(*id)] = true;
+        queue.push_back(*id);
+      }
+    }
+  }
+  return reached;
+}
+
+std::vector<StateId> GridMap::reachable_states() const {
+  const std::vector<bool> reached = reached_from_start(-1);
+  std::vector<StateId> states;
+  for (StateId s = 0; s < num_states(); ++s)
+    if (reached[static_cast<std::size_t>(s)]) states.push_back(s);
+  return states;
 }
 
 GridMap GridMap::with_goal(Cell goal) const {

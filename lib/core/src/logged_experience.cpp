@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "experience_driver.hpp"
 #include "subgoal/episode.hpp"
 #include "subgoal/io.hpp"
 #include "subgoal/parse_number.hpp"
@@ -260,12 +261,15 @@ LoggedExperience record_sarsa_experience(const GridWorld& env, const DetectionRu
     throw ConfigError("acting", "recording runs the epsilon-greedy SARSA agent only");
   // The same learner, generator and episode loop as one run of run_detection (sources draw no
   // random numbers from the run's generator, so the stream does not depend on them).
+  // The protocol's episodes as run_detection drives them (experience_driver.hpp).
   Sarsa learner(env.num_states(), env.num_actions(), config.sarsa);
   Rng rng(seed);
+  detail::ExperienceDriver<GridWorld> driver(env, config.experience, rng);
+  learner.set_behaviour(driver.behaviour());
   LoggedExperience log;
   RecordingSarsa recorder{learner, log};
   const int cap = config.max_steps > 0 ? config.max_steps : default_episode_cap(env.map());
-  for (int e = 0; e < config.episodes; ++e) run_episode(env, recorder, rng, cap);
+  for (int e = 0; e < config.episodes; ++e) driver.run(e, recorder, rng, cap);
   return log;
 }
 

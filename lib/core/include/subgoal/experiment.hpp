@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "subgoal/episode.hpp"
+#include "subgoal/experience.hpp"
 #include "subgoal/grid_world.hpp"
 #include "subgoal/heading_world.hpp"
 #include "subgoal/sarsa.hpp"
@@ -33,6 +34,10 @@ struct DetectionRunConfig {
   int max_steps = 0;  ///< episode cap; 0 = the map's cap (or 100 when the map sets none)
   SarsaConfig sarsa{};
   ActingMode acting = ActingMode::epsilon_greedy;
+  /// What experience the run produces (experience.hpp); `task` is the paper's.
+  ExperienceProtocol experience{};
+  /// Also throws ConfigError("experience", ...) when the protocol chooses the actions itself
+  /// (random-walk, explorer) and `acting` asks for another behaviour.
   void validate() const;
 };
 
@@ -90,8 +95,11 @@ struct DetectionHooks {
 };
 
 /// Drives `learner` through `config.episodes` episodes of `env`, feeding every source and observer
-/// the same transitions, and records each source's subgoals after each episode. The agent acts by
-/// `hooks.behaviour` when given, else as `config.acting` says (`acting_behaviour`). `config.sarsa`
+/// the same transitions, and records each source's subgoals after each episode. The experience is
+/// `config.experience`'s: its starts, goals and, for random-walk and explorer, its actions;
+/// otherwise the agent acts by `hooks.behaviour` when given, else as `config.acting` says
+/// (`acting_behaviour`). Throws ConfigError("experience", ...) when `hooks.behaviour` is given
+/// with a protocol that chooses the actions. `config.sarsa`
 /// is not used here (the learner carries its own); the learner keeps its tables afterwards.
 /// Throws ConfigError when the acting mode needs a free-energy source and none is given.
 std::vector<EpisodeRecord> run_detection(const GridWorld& env, Sarsa& learner, std::span<SubgoalSource* const> sources,

@@ -69,8 +69,13 @@ class GridMap {
   /// The same map with another goal cell (e.g. for transfer tasks). The old goal becomes a free
   /// cell. Throws ConfigError("goal", ...) when `goal` is a wall, the start, or unreachable.
   GridMap with_goal(Cell goal) const;
+  /// The states reachable from the start by moves, teleports and transfers (the start included),
+  /// ascending: the cells `with_goal` accepts, besides the start. O(states).
+  std::vector<StateId> reachable_states() const;
 
  private:
+  /// Breadth-first search from the start; stops when `stop_at` is taken from the queue (-1: never).
+  std::vector<bool> reached_from_start(StateId stop_at) const;
   int rows_ = 0;
   int cols_ = 0;
   std::string name_;

@@ -151,8 +151,9 @@ class ExperienceReplay {
 
 /// Runs the library's SARSA on `env` exactly as one run of `subgoal detect` / `run_sweep` with
 /// seed `seed` does (epsilon-greedy acting; `Rng(seed)`, a `Sarsa` with `config.sarsa`, the cap
-/// `config.max_steps` or the map's) and returns the transitions with the next action the agent
-/// drew at each step (-1 at terminal steps). Episode indices are 0-based. Throws ConfigError for
+/// `config.max_steps` or the map's, the experience protocol `config.experience`) and returns the
+/// transitions with the next action the agent drew at each step (-1 at terminal steps), with the
+/// rewards and terminations of the goal in force (multi-goal). Episode indices are 0-based. Throws ConfigError for
 /// a bad config or free-energy acting (which needs a source).
 LoggedExperience record_sarsa_experience(const GridWorld& env, const DetectionRunConfig& config, std::uint64_t seed);
 
