@@ -462,8 +462,9 @@ Report compare_report(const CompareOptions& o, const SweepConfig& config, const 
   report.title = fmt::format("subgoal compare: {} sources on {} rooms x {} slip levels", config.sources.size(),
                              config.maps.size(), config.slips.size());
   report.paragraphs = {
-      fmt::format("{} runs x {} episodes (seed {}, schedule {}), scored at episode {}.", config.runs,
-                  config.run.episodes, config.seed, o.run.schedule, last_checkpoint),
+      fmt::format("{} runs x {} episodes (seed {}, schedule {}{}), scored at episode {}.", config.runs,
+                  config.run.episodes, config.seed, o.run.schedule, experience_note(config.run.experience),
+                  last_checkpoint),
       "Intervals are 95%: Student-t for means over runs (clipped to the metric's range; none from a single "
       "run), Wilson score intervals for the proportion hit@1; they replaced the earlier normal approximation "
       "(mean +- 1.96 sd / sqrt(n)), the means did not change. The full table with every metric is results.csv.",
@@ -554,10 +555,10 @@ void print_compare(const CompareOptions& o, const ComparePlan& plan, const nlohm
     return;
   }
   out << fmt::format(
-      "{} sources x {} rooms x {} slips x {} runs x {} episodes (seed {}, {} schedule), "
+      "{} sources x {} rooms x {} slips x {} runs x {} episodes (seed {}, {} schedule{}), "
       "at episode {}\n",
       config.sources.size(), config.maps.size(), config.slips.size(), config.runs, config.run.episodes, config.seed,
-      o.run.schedule, last_checkpoint);
+      o.run.schedule, experience_note(config.run.experience), last_checkpoint);
   if (plan.generated.empty()) {
     if (o.table == "full") {
       out << "mean [95% interval] over runs: Student-t for means (clipped to the metric's range), Wilson for "

@@ -233,9 +233,9 @@ void print_detect(const DetectOptions& o, const SweepConfig& config, const Sweep
   for (std::size_t k = 0; k < sources.size(); ++k) {
     // A replayed log was not run here: no slip, its own episodes (the schedule drives the replayed SARSA).
     if (o.transitions.empty())
-      out << fmt::format("{} on {} (p = {}, {} episodes, {} run{}, seed {}, schedule {})\n", sources[k], map.name(),
+      out << fmt::format("{} on {} (p = {}, {} episodes, {} run{}, seed {}, schedule {}{})\n", sources[k], map.name(),
                          o.slip, config.run.episodes, config.runs, config.runs == 1 ? "" : "s", config.seed,
-                         o.run.schedule);
+                         o.run.schedule, experience_note(config.run.experience));
     else
       out << fmt::format("{} on {} (replayed log {}: {} episodes, seed {}, schedule {})\n", sources[k], map.name(),
                          escape_for_message(o.transitions), config.run.episodes, config.seed, o.run.schedule);

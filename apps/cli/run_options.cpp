@@ -38,6 +38,13 @@ ExperienceProtocol parse_experience(const std::string& name, const std::vector<s
   return make_experience(name, map);
 }
 
+std::string experience_note(const ExperienceProtocol& protocol) {
+  if (protocol.kind == ExperienceKind::task) return "";
+  std::string note = fmt::format(", experience {}", experience_name(protocol.kind));
+  for (const auto& [key, value] : experience_params(protocol)) note += fmt::format(" {}={}", key, value);
+  return note;
+}
+
 SweepConfig make_sweep(const RunOptions& o, std::vector<std::shared_ptr<const GridMap>> maps,
                        std::vector<std::string> sources, std::vector<double> slips) {
   check_flags(o);

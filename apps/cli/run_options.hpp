@@ -108,6 +108,10 @@ struct RunOptions {
 ExperienceProtocol parse_experience(const std::string& name, const std::vector<std::string>& params,
                                     const std::string& flag);
 
+/// ", experience NAME K=V ..." for a protocol other than task, "" for task (so the default
+/// protocol's console output is the output made before protocols existed).
+std::string experience_note(const ExperienceProtocol& protocol);
+
 /// Builds the sweep: validates everything (ConfigError naming the parameter) before any work.
 SweepConfig make_sweep(const RunOptions& options, std::vector<std::shared_ptr<const GridMap>> maps,
                        std::vector<std::string> sources, std::vector<double> slips);

@@ -10,6 +10,7 @@
 #include "subgoal/experience.hpp"
 #include "subgoal/experiment.hpp"
 #include "subgoal/heading_world.hpp"
+#include "subgoal/io.hpp"
 #include "subgoal/logged_experience.hpp"
 
 using namespace subgoal;
@@ -214,4 +215,17 @@ TEST_CASE("experience: names, parameters and conflicts are refused with the para
         ParamMap{{"goals", "10"}, {"period", "7"}});
   CHECK(experience_params(make_experience("task")).empty());
   CHECK(experience_protocols().back().name == "logged");
+}
+
+TEST_CASE("experience: the page lists every protocol and every parameter with its default and range") {
+  const std::string page = read_file(std::string(SUBGOAL_SOURCE_DIR) + "/docs/experience.md");
+  for (const ExperienceInfo& info : experience_protocols()) {
+    CAPTURE(info.name);
+    if (info.parameters.empty()) CHECK(page.find("| `" + info.name + "` | | | |") != std::string::npos);
+    for (const ParamDescriptor& d : info.parameters) {
+      CAPTURE(d.key);
+      CHECK(page.find("| `" + info.name + "` | `" + d.key + "` | `" + d.default_value + "` | " + d.allowed + " |") !=
+            std::string::npos);
+    }
+  }
 }
