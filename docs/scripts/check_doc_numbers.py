@@ -34,7 +34,8 @@ SCRIPTS = os.path.join(ROOT, 'docs', 'scripts')
 # Pages whose fenced blocks print commands behind measured numbers.
 PAGES = ['docs/result-format.md', 'docs/performance.md', 'docs/downstream-results.md', 'docs/mpi.md',
          'docs/paper-results.md', 'docs/goal-sweep.md', 'docs/sutton-1999.md', 'docs/held-out.md',
-         'docs/sources/relative-novelty.md', 'docs/sources/q-cut.md', 'docs/sources/eigenoptions.md', 'docs/sources/README.md']
+         'docs/sources/relative-novelty.md', 'docs/sources/q-cut.md', 'docs/sources/eigenoptions.md', 'docs/sources/README.md',
+         'docs/experience.md']
 # Pages too slow to rerun in a test: they must name the commit they were measured on.
 SLOW_PAGES = ['docs/result-format.md', 'docs/performance.md', 'docs/downstream-results.md', 'docs/mpi.md', 'docs/held-out.md',
               'docs/heading-rooms.md',

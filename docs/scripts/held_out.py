@@ -21,8 +21,8 @@ heading-table  The same on the heading family's test maps, `--envs heading:rooms
           (docs/heading-rooms.md).
 protocols The same command under every experience protocol (`--experience NAME`, docs/experience.md;
           `task` is the `table` runs, reused) into OUT/<protocol>/p<slip>, and prints one F1 table per
-          protocol and the robustness table: each source's worst F1@1 over the protocols, per slip
-          (about 5 x the `table` time). `protocols --quick` runs 2 test maps, 1 run, 3 sources.
+          protocol, the robustness table (each source's worst F1@1 over the protocols, per slip) and
+          the F1@1 means by protocol (about 5 x the `table` time). `protocols --quick` runs 2 test maps, 1 run, 3 sources.
 An existing OUT/<run>/results.json is reused, so `table` can be rerun on finished runs."""
 import csv, json, os, subprocess, sys
 
@@ -86,6 +86,7 @@ def protocols(binary, out, quick=False):
     args = (['--envs', 'rooms-v1:seeds=1000000..1000001', '--sources', 'free-energy,betweenness,random', '--runs', '1',
              '--episodes', '10'] if quick else ['--envs', 'rooms-v1:test', '--sources', 'all', '--runs', '3'])
     worst = {}  # (p, source) -> (F1@1 mean, cell text, protocol)
+    means = {}  # (p, source, protocol) -> F1@1 mean
     for protocol in PROTOCOLS:
         print(f'\n**{protocol}**\n')
         print('| p | source | F1@0 | chance | F1@1 | chance | path-R@1 | subgoals |')
@@ -100,6 +101,7 @@ def protocols(binary, out, quick=False):
                 print(f'| {p} | `{s}` | {cell(rows, "f1_r0")} | {cell(rows, "chance_f1_r0")} | {cell(rows, "f1_r1")} | '
                       f'{cell(rows, "chance_f1_r1")} | {cell(rows, "path_recall_r1")} | {cell(rows, "detected", 1)} |')
                 mean = float(rows['f1_r1']['mean'])
+                means[p, s, protocol] = mean
                 if (p, s) not in worst or mean < worst[p, s][0]:
                     worst[p, s] = (mean, cell(rows, 'f1_r1'), protocol)
     print('\n**Robustness: the worst F1@1 over the five protocols** (sorted by it within each slip)\n')
@@ -109,6 +111,13 @@ def protocols(binary, out, quick=False):
         for (q, s), (mean, text, protocol) in sorted(((k, v) for k, v in worst.items() if k[0] == p),
                                                     key=lambda kv: -kv[1][0]):
             print(f'| {p} | `{s}` | {text} | {protocol} |')
+    print('\n**F1@1 by protocol** (means; the intervals are in the tables above)\n')
+    print('| p | source | ' + ' | '.join(PROTOCOLS) + ' | worst |')
+    print('|---|---|' + '---|' * (len(PROTOCOLS) + 1))
+    for p in ('0', '0.33', '0.5'):
+        for s in order:
+            print(f'| {p} | `{s}` | ' + ' | '.join(f'{means[p, s, q]:.2f}' for q in PROTOCOLS)
+                  + f' | {worst[p, s][0]:.2f} |')
 
 def main():
     commands = {'touching': touching, 'table': table,
